@@ -6,9 +6,10 @@ add_library(binlight_sim STATIC
   sim/pile.cpp
   sim/world.cpp
   sim/sim_devices.cpp
-  sim/sim_capture.cpp)
+  sim/sim_capture.cpp
+  sim/sim_scan.cpp)
 target_link_libraries(binlight_sim
-  PUBLIC binlight_hal binlight_geom binlight_light binlight_util Eigen3::Eigen
+  PUBLIC binlight_hal binlight_geom binlight_light binlight_cloud binlight_util Eigen3::Eigen
   PRIVATE binlight_capture opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
 
 add_library(binlight_drivers_system STATIC system/system_clock.cpp)

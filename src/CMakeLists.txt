@@ -6,7 +6,8 @@ target_link_libraries(binlight_util PUBLIC binlight_options tomlplusplus::tomlpl
 add_library(binlight_geom STATIC geom/lens.cpp geom/pose.cpp)
 target_link_libraries(binlight_geom PUBLIC binlight_options Eigen3::Eigen)
 
-add_library(binlight_cloud STATIC cloud/normals.cpp cloud/outliers.cpp)
+add_library(binlight_cloud STATIC cloud/normals.cpp cloud/outliers.cpp cloud/working_cloud.cpp cloud/bin_model.cpp
+                              cloud/segmentation.cpp)
 target_link_libraries(binlight_cloud PUBLIC binlight_options Eigen3::Eigen)
 
 add_library(binlight_light STATIC light/pattern.cpp light/code_table.cpp light/stripe_decoder.cpp

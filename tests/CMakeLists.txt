@@ -18,6 +18,7 @@ binlight_test(light_pattern_test SOURCES unit/pattern_test.cpp unit/code_table_t
 binlight_test(sim_test
   SOURCES sim/solid_test.cpp sim/scene_test.cpp sim/pile_test.cpp sim/world_test.cpp sim/devices_test.cpp
           sim/capture_test.cpp sim/config_files_test.cpp sim/decode_test.cpp sim/line_scan_test.cpp
+          sim/segmentation_test.cpp
   LIBS binlight_sim binlight_capture opencv_core opencv_imgcodecs
   LABELS sim)
 binlight_test(drivers_test SOURCES unit/drivers_test.cpp LIBS binlight_drivers_system binlight_drivers_mock
