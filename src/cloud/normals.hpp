@@ -7,6 +7,7 @@
 // nothing.
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <span>
 
@@ -41,8 +42,19 @@ struct NormalParams {
 };
 
 // One normal per point of `cloud` into `normals` (cloud.points.size()
-// entries). Throws std::invalid_argument for a wrong output size or
-// parameters out of range (radius 1..15, distance > 0, 3 <= min_points).
-void estimate_normals(const OrganisedCloud& cloud, const NormalParams& params, std::span<SurfaceNormal> normals);
+// entries); with a `mask` (one byte per point), only where it is non-zero,
+// the rest left without a normal. Throws std::invalid_argument for a wrong
+// output or mask size or parameters out of range (radius 1..15,
+// distance > 0, 3 <= min_points).
+void estimate_normals(const OrganisedCloud& cloud, const NormalParams& params, std::span<SurfaceNormal> normals,
+                      std::span<const std::uint8_t> mask = {});
+
+// The unit eigenvector of the smallest eigenvalue of a symmetric 3x3
+// matrix, and that eigenvalue. Newton's method on the characteristic
+// polynomial from 0 (it converges from below, quickly when the smallest
+// eigenvalue stands apart, as a surface patch's does), the vector from the
+// rows of C - lambda I; the trigonometric closed form where the two
+// smallest come too close for that.
+void smallest_eigenvector(const Eigen::Matrix3d& c, Eigen::Vector3d& vector, double& value);
 
 }  // namespace binlight::cloud

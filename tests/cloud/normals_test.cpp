@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "support/allocation_counter.hpp"
@@ -186,6 +187,62 @@ TEST(Normals, HolesIsolatedPointsAndBadArguments) {
     EXPECT_THROW(estimate_normals(cloud, {.radius_px = 0}, normals), std::invalid_argument);
     EXPECT_THROW(estimate_normals(cloud, {.max_distance_mm = 0.0f}, normals), std::invalid_argument);
     EXPECT_THROW(estimate_normals(cloud, {.min_points = 2}, normals), std::invalid_argument);
+}
+
+TEST(Normals, MaskLimitsTheWork) {
+    const OrganisedCloud cloud = render([](const Eigen::Vector3d& ray) -> std::optional<Eigen::Vector3d> {
+        return ray * 700.0;
+    });
+    std::vector<std::uint8_t> mask(cloud.points.size(), 0);
+    for (std::size_t i = 0; i < mask.size(); i += 3) {
+        mask[i] = 1;
+    }
+    std::vector<SurfaceNormal> normals(cloud.points.size());
+    estimate_normals(cloud, {}, normals, mask);
+    for (std::size_t i = 0; i < mask.size(); ++i) {
+        ASSERT_EQ(normals[i].valid(), mask[i] != 0) << i;
+    }
+    std::vector<std::uint8_t> short_mask(10, 1);
+    EXPECT_THROW(estimate_normals(cloud, {}, normals, short_mask), std::invalid_argument);
+}
+
+// The Newton solver against Eigen's trigonometric closed form, on patch-like
+// covariances (one small eigenvalue), near-degenerate ones (a line, a ball)
+// and an exactly repeated pair.
+TEST(Normals, SmallestEigenvectorMatchesTheClosedForm) {
+    std::uint64_t state = 12345;
+    const auto uniform = [&state] {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        return static_cast<double>(state >> 11) / 9007199254740992.0;
+    };
+    for (int trial = 0; trial < 3000; ++trial) {
+        const Eigen::Quaterniond q =
+            Eigen::Quaterniond(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5, uniform() - 0.5).normalized();
+        const int kind = trial % 4;
+        Eigen::Vector3d eigenvalues(uniform() * 1e-3, 0.5 + uniform(), 0.5 + uniform());  // a patch
+        if (kind == 1) {
+            eigenvalues = {uniform() * 1e-3, uniform() * 1e-3, 1.0};  // a line
+        } else if (kind == 2) {
+            eigenvalues = {1.0, 1.0 + 1e-9 * uniform(), 1.2};  // a ball-like scatter
+        } else if (kind == 3) {
+            eigenvalues = {0.2, 0.2, 1.0};  // repeated smallest
+        }
+        const Eigen::Matrix3d r = q.toRotationMatrix();
+        const Eigen::Matrix3d c = r * eigenvalues.asDiagonal() * r.transpose();
+        Eigen::Vector3d vector;
+        double value = 0.0;
+        smallest_eigenvector(c, vector, value);
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> reference;
+        reference.computeDirect(c);
+        ASSERT_NEAR(value, reference.eigenvalues()[0], 1e-9) << trial;
+        ASSERT_NEAR(vector.norm(), 1.0, 1e-9);
+        // An eigenvector of the smallest eigenvalue, whichever one of a
+        // repeated pair.
+        ASSERT_LT((c * vector - value * vector).norm(), 1e-7) << trial;
+        if (kind == 0) {
+            ASSERT_GT(std::abs(vector.dot(reference.eigenvectors().col(0))), 1.0 - 1e-9) << trial;
+        }
+    }
 }
 
 }  // namespace
