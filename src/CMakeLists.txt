@@ -20,7 +20,7 @@ target_link_libraries(binlight_capture
   PUBLIC binlight_geom binlight_light
   PRIVATE binlight_util nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
-add_library(binlight_cli_commands STATIC cli/decode_command.cpp cli/line_decode_command.cpp)
+add_library(binlight_cli_commands STATIC cli/decode_command.cpp cli/line_decode_command.cpp cli/stripe_scan.cpp)
 target_link_libraries(binlight_cli_commands
   PUBLIC binlight_light binlight_capture
   PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)

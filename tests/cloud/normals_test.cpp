@@ -190,9 +190,8 @@ TEST(Normals, HolesIsolatedPointsAndBadArguments) {
 }
 
 TEST(Normals, MaskLimitsTheWork) {
-    const OrganisedCloud cloud = render([](const Eigen::Vector3d& ray) -> std::optional<Eigen::Vector3d> {
-        return ray * 700.0;
-    });
+    const OrganisedCloud cloud =
+        render([](const Eigen::Vector3d& ray) -> std::optional<Eigen::Vector3d> { return ray * 700.0; });
     std::vector<std::uint8_t> mask(cloud.points.size(), 0);
     for (std::size_t i = 0; i < mask.size(); i += 3) {
         mask[i] = 1;
