@@ -21,7 +21,7 @@
 namespace binlight::sim {
 namespace {
 
-constexpr int kStride = 2;
+constexpr int kStride = 3;
 
 struct Prepared {
     cloud::OrganisedCloud base;
