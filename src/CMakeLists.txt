@@ -9,6 +9,9 @@ target_link_libraries(binlight_geom PUBLIC binlight_options Eigen3::Eigen)
 add_library(binlight_cloud STATIC cloud/normals.cpp cloud/outliers.cpp)
 target_link_libraries(binlight_cloud PUBLIC binlight_options Eigen3::Eigen)
 
+add_library(binlight_fit STATIC fit/models.cpp fit/refiner.cpp fit/fitter.cpp fit/extent.cpp)
+target_link_libraries(binlight_fit PUBLIC binlight_options Eigen3::Eigen)
+
 add_library(binlight_light STATIC light/pattern.cpp light/code_table.cpp light/stripe_decoder.cpp
                               light/phase_decoder.cpp light/triangulator.cpp light/line_decoder.cpp
                               light/light_plane.cpp light/line_triangulator.cpp)

@@ -1,13 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One binary per area; tests run in parallel under CTest.
+# One binary per area; tests run in parallel under CTest. PREFIX names the
+# area in CTest's test names (`ctest -R fit` then finds fit_test's tests).
 function(binlight_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "PREFIX" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${ARG_PREFIX}"
                        PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "BINLIGHT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
@@ -25,6 +26,10 @@ binlight_test(drivers_test SOURCES unit/drivers_test.cpp LIBS binlight_drivers_s
 binlight_test(cloud_test SOURCES cloud/normals_test.cpp cloud/outliers_test.cpp support/allocation_counter.cpp
               LIBS binlight_cloud
               LABELS unit)
+binlight_test(fit_test
+              SOURCES fit/models_test.cpp fit/ransac_test.cpp fit/fitter_test.cpp fit/cylinder_bias_test.cpp
+                      fit/allocation_test.cpp support/allocation_counter.cpp support/malloc_counter.cpp
+              LIBS binlight_fit LABELS unit PREFIX fit.)
 binlight_test(light_decoder_test
               SOURCES light/stripe_decoder_test.cpp light/phase_decoder_test.cpp light/triangulator_test.cpp
                       light/line_decoder_test.cpp light/light_plane_test.cpp support/allocation_counter.cpp

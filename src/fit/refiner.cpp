@@ -1,0 +1,308 @@
+// Total least squares for the plane; Levenberg-Marquardt with analytic
+// Jacobians for the sphere, cylinder and cone. Each LM works on offsets
+// from the shape it is handed, so its parameters start near zero in mm and
+// radians.
+
+#include "fit/refiner.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Eigenvalues>
+#include <unsupported/Eigen/LevenbergMarquardt>
+
+namespace binlight::fit {
+
+namespace {
+
+// What Eigen's LevenbergMarquardt asks of a functor: the types, values()
+// (the residual count, which changes with every segment, so this cannot
+// derive from Eigen::DenseFunctor and its fixed count) and, in each model's
+// functor, operator() for the residuals and df for their Jacobian.
+struct Residuals {
+    using Scalar = double;
+    enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
+    using InputType = Eigen::VectorXd;
+    using ValueType = Eigen::VectorXd;
+    using JacobianType = Eigen::MatrixXd;
+    using QRSolver = Eigen::ColPivHouseholderQR<JacobianType>;
+
+    PointSpan points;
+    std::span<const std::uint32_t> indices;
+
+    int values() const { return static_cast<int>(indices.size()); }
+    Eigen::Vector3d point(Eigen::Index i) const { return to_double(points[indices[static_cast<std::size_t>(i)]]); }
+};
+
+// The unit vector of w, or zero for a point on the centre or the axis
+// (where the distance has no gradient).
+Eigen::Vector3d direction(const Eigen::Vector3d& w, double length) {
+    return length > 0.0 ? Eigen::Vector3d(w / length) : Eigen::Vector3d::Zero();
+}
+
+// x = (centre offset, radius); r_i = |p_i - c| - r.
+struct SphereResiduals : Residuals {
+    Eigen::Vector3d centre0 = Eigen::Vector3d::Zero();
+
+    int inputs() const { return 4; }
+    int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+        const Eigen::Vector3d c = centre0 + x.head<3>();
+        for (Eigen::Index i = 0; i < f.size(); ++i) {
+            f(i) = (point(i) - c).norm() - x(3);
+        }
+        return 0;
+    }
+    int df(const Eigen::VectorXd& x, Eigen::MatrixXd& jacobian) const {
+        const Eigen::Vector3d c = centre0 + x.head<3>();
+        for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
+            const Eigen::Vector3d w = point(i) - c;
+            const Eigen::Vector3d dir = direction(w, w.norm());
+            jacobian(i, 0) = -dir.x();
+            jacobian(i, 1) = -dir.y();
+            jacobian(i, 2) = -dir.z();
+            jacobian(i, 3) = -1.0;
+        }
+        return 0;
+    }
+};
+
+// A line has four degrees of freedom; with the radius, five parameters in a
+// frame fixed when the refinement starts (axis u0, point a0 on it nearest
+// the points' centroid, e1 and e2 normal to u0):
+//   u = (u0 + x0 e1 + x1 e2) / |...|,  a = a0 + x2 e1 + x3 e2,  r = x4.
+// The point moves only in the plane normal to u0, so it cannot slide along
+// the axis (a free 3-D point would leave the Jacobian rank-deficient), unit
+// length needs no constraint, and the map is singular only for a 90 degree
+// turn, far from any RANSAC start. Re-framing each iteration would mean
+// reaching into LM's state; one fixed frame lets Eigen's LM run unchanged.
+// With q = p - a, h = q.u, w = q - h u and w^ = w/|w|, the residual is
+// |w| - r and
+//   d/dx0 = -h (w^.e1) / |u0 + ...|,  d/dx2 = -w^.e1  (e2 alike),  d/dx4 = -1.
+struct CylinderResiduals : Residuals {
+    Eigen::Vector3d u0 = Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d e1 = Eigen::Vector3d::UnitX();
+    Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();
+    Eigen::Vector3d a0 = Eigen::Vector3d::Zero();
+
+    int inputs() const { return 5; }
+    double decode(const Eigen::VectorXd& x, Eigen::Vector3d& u, Eigen::Vector3d& a) const {
+        const Eigen::Vector3d v = u0 + x(0) * e1 + x(1) * e2;
+        const double length = v.norm();
+        u = v / length;
+        a = a0 + x(2) * e1 + x(3) * e2;
+        return length;
+    }
+    int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+        Eigen::Vector3d u;
+        Eigen::Vector3d a;
+        decode(x, u, a);
+        for (Eigen::Index i = 0; i < f.size(); ++i) {
+            const Eigen::Vector3d q = point(i) - a;
+            f(i) = (q - u * u.dot(q)).norm() - x(4);
+        }
+        return 0;
+    }
+    int df(const Eigen::VectorXd& x, Eigen::MatrixXd& jacobian) const {
+        Eigen::Vector3d u;
+        Eigen::Vector3d a;
+        const double length = decode(x, u, a);
+        for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
+            const Eigen::Vector3d q = point(i) - a;
+            const double h = u.dot(q);
+            const Eigen::Vector3d w = q - u * h;
+            const Eigen::Vector3d out = direction(w, w.norm());
+            const double along1 = out.dot(e1);
+            const double along2 = out.dot(e2);
+            jacobian(i, 0) = -h * along1 / length;
+            jacobian(i, 1) = -h * along2 / length;
+            jacobian(i, 2) = -along1;
+            jacobian(i, 3) = -along2;
+            jacobian(i, 4) = -1.0;
+        }
+        return 0;
+    }
+};
+
+// x = (apex offset, 2 axis parameters as for the cylinder, half-angle t).
+// In the half-plane through the axis and p (height h, radial distance rho,
+// outward unit w^) the signed distance to the cone is rho cos t - h sin t:
+//   d/dapex = -cos t w^ + sin t u,
+//   d/dx3   = -(h cos t + rho sin t) (w^.e1) / |u0 + ...|  (x4 alike),
+//   d/dt    = -(rho sin t + h cos t).
+struct ConeResiduals : Residuals {
+    Eigen::Vector3d apex0 = Eigen::Vector3d::Zero();
+    Eigen::Vector3d u0 = Eigen::Vector3d::UnitZ();
+    Eigen::Vector3d e1 = Eigen::Vector3d::UnitX();
+    Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();
+
+    int inputs() const { return 6; }
+    double decode(const Eigen::VectorXd& x, Eigen::Vector3d& u, Eigen::Vector3d& apex) const {
+        const Eigen::Vector3d v = u0 + x(3) * e1 + x(4) * e2;
+        const double length = v.norm();
+        u = v / length;
+        apex = apex0 + x.head<3>();
+        return length;
+    }
+    int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+        Eigen::Vector3d u;
+        Eigen::Vector3d apex;
+        decode(x, u, apex);
+        const double cs = std::cos(x(5));
+        const double sn = std::sin(x(5));
+        for (Eigen::Index i = 0; i < f.size(); ++i) {
+            const Eigen::Vector3d q = point(i) - apex;
+            const double h = u.dot(q);
+            f(i) = (q - u * h).norm() * cs - h * sn;
+        }
+        return 0;
+    }
+    int df(const Eigen::VectorXd& x, Eigen::MatrixXd& jacobian) const {
+        Eigen::Vector3d u;
+        Eigen::Vector3d apex;
+        const double length = decode(x, u, apex);
+        const double cs = std::cos(x(5));
+        const double sn = std::sin(x(5));
+        for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
+            const Eigen::Vector3d q = point(i) - apex;
+            const double h = u.dot(q);
+            const Eigen::Vector3d w = q - u * h;
+            const double rho = w.norm();
+            const Eigen::Vector3d out = direction(w, rho);
+            const Eigen::Vector3d d_apex = -cs * out + sn * u;
+            const double slant = h * cs + rho * sn;
+            jacobian(i, 0) = d_apex.x();
+            jacobian(i, 1) = d_apex.y();
+            jacobian(i, 2) = d_apex.z();
+            jacobian(i, 3) = -slant * out.dot(e1) / length;
+            jacobian(i, 4) = -slant * out.dot(e2) / length;
+            jacobian(i, 5) = -slant;
+        }
+        return 0;
+    }
+};
+
+Eigen::Vector3d centroid(PointSpan points, std::span<const std::uint32_t> indices) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const std::uint32_t i : indices) {
+        sum += to_double(points[i]);
+    }
+    return sum / static_cast<double>(indices.size());
+}
+
+template <typename Lm>
+RefineReport minimise(Lm& lm, Eigen::VectorXd& x, int max_evaluations) {
+    lm.setMaxfev(std::max(1, max_evaluations));
+    lm.setXtol(1e-10);
+    lm.setFtol(1e-10);
+    const Eigen::LevenbergMarquardtSpace::Status status = lm.minimize(x);
+    RefineReport report;
+    report.iterations = static_cast<int>(lm.iterations());
+    report.ok = status != Eigen::LevenbergMarquardtSpace::ImproperInputParameters &&
+                status != Eigen::LevenbergMarquardtSpace::UserAsked && x.allFinite();
+    return report;
+}
+
+}  // namespace
+
+struct Refiner::Solvers {
+    SphereResiduals sphere;
+    Eigen::LevenbergMarquardt<SphereResiduals> sphere_lm{sphere};
+    Eigen::VectorXd sphere_x = Eigen::VectorXd::Zero(4);
+    CylinderResiduals cylinder;
+    Eigen::LevenbergMarquardt<CylinderResiduals> cylinder_lm{cylinder};
+    Eigen::VectorXd cylinder_x = Eigen::VectorXd::Zero(5);
+    ConeResiduals cone;
+    Eigen::LevenbergMarquardt<ConeResiduals> cone_lm{cone};
+    Eigen::VectorXd cone_x = Eigen::VectorXd::Zero(6);
+};
+
+Refiner::Refiner() : solvers_(std::make_unique<Solvers>()) {}
+Refiner::~Refiner() = default;
+
+RefineReport Refiner::refine(const PlaneModel&, PointSpan points, std::span<const std::uint32_t> indices, Plane& shape,
+                             int) {
+    if (indices.size() < 3) {
+        return {};
+    }
+    const Eigen::Vector3d mean = centroid(points, indices);
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const std::uint32_t i : indices) {
+        const Eigen::Vector3d d = to_double(points[i]) - mean;
+        scatter.noalias() += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+    Eigen::Vector3d normal = eigen.eigenvectors().col(0);
+    if (eigen.info() != Eigen::Success || !is_finite(normal)) {
+        return {};
+    }
+    if (normal.dot(shape.normal) < 0.0) {
+        normal = -normal;
+    }
+    shape.normal = normal;
+    shape.d = normal.dot(mean);
+    return {.ok = true, .iterations = 1};
+}
+
+RefineReport Refiner::refine(const SphereModel&, PointSpan points, std::span<const std::uint32_t> indices,
+                             Sphere& shape, int max_evaluations) {
+    SphereResiduals& f = solvers_->sphere;
+    if (indices.size() < static_cast<std::size_t>(f.inputs())) {
+        return {};
+    }
+    f.points = points;
+    f.indices = indices;
+    f.centre0 = shape.centre;
+    Eigen::VectorXd& x = solvers_->sphere_x;
+    x << 0.0, 0.0, 0.0, shape.radius;
+    const RefineReport report = minimise(solvers_->sphere_lm, x, max_evaluations);
+    if (report.ok) {
+        shape.centre = f.centre0 + x.head<3>();
+        shape.radius = x(3);
+    }
+    return report;
+}
+
+RefineReport Refiner::refine(const CylinderModel&, PointSpan points, std::span<const std::uint32_t> indices,
+                             Cylinder& shape, int max_evaluations) {
+    CylinderResiduals& f = solvers_->cylinder;
+    if (indices.size() < static_cast<std::size_t>(f.inputs())) {
+        return {};
+    }
+    f.points = points;
+    f.indices = indices;
+    f.u0 = shape.axis.normalized();
+    orthonormal_basis(f.u0, f.e1, f.e2);
+    const Eigen::Vector3d mean = centroid(points, indices);
+    f.a0 = shape.point + f.u0 * f.u0.dot(mean - shape.point);
+    Eigen::VectorXd& x = solvers_->cylinder_x;
+    x << 0.0, 0.0, 0.0, 0.0, shape.radius;
+    const RefineReport report = minimise(solvers_->cylinder_lm, x, max_evaluations);
+    if (report.ok) {
+        f.decode(x, shape.axis, shape.point);
+        shape.radius = x(4);
+    }
+    return report;
+}
+
+RefineReport Refiner::refine(const ConeModel&, PointSpan points, std::span<const std::uint32_t> indices, Cone& shape,
+                             int max_evaluations) {
+    ConeResiduals& f = solvers_->cone;
+    if (indices.size() < static_cast<std::size_t>(f.inputs())) {
+        return {};
+    }
+    f.points = points;
+    f.indices = indices;
+    f.apex0 = shape.apex;
+    f.u0 = shape.axis.normalized();
+    orthonormal_basis(f.u0, f.e1, f.e2);
+    Eigen::VectorXd& x = solvers_->cone_x;
+    x << 0.0, 0.0, 0.0, 0.0, 0.0, shape.half_angle_rad;
+    const RefineReport report = minimise(solvers_->cone_lm, x, max_evaluations);
+    if (report.ok) {
+        f.decode(x, shape.axis, shape.apex);
+        shape.half_angle_rad = x(5);
+    }
+    return report;
+}
+
+}  // namespace binlight::fit
