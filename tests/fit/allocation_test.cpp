@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "fit/fitter.hpp"
+#include "fit/profile_match.hpp"
+#include "fit/rotational.hpp"
 #include "fit/synthetic.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/malloc_counter.hpp"
@@ -71,6 +73,33 @@ TEST(Allocation, NoneOutsideEigensLevenbergMarquardt) {
             EXPECT_LT(k.mallocs / 5, 1000);
         }
     }
+}
+
+TEST(Allocation, NoneForTheSymmetryAxisProfileAndMatch) {
+    SplitMix64 random(22);
+    const testing::Segment shaft = testing::cylinder_view(
+        {0.0, 5.0, 520.0}, Eigen::Vector3d(1.0, 0.2, 0.1).normalized(), 8.0, 40.0, 90.0, 3000, {}, random);
+    RotationalFitter fitter(4096);
+    std::vector<ProfileSlice> slices(128);
+    const std::vector<ProfileSection> part{{.radius_mm = 8.0, .length_mm = 40.0}};
+    const auto run = [&](std::uint64_t seed) {
+        SymmetryAxis axis;
+        int count = 0;
+        return fitter.find_axis(shaft.points, shaft.normals, {.seed = seed}, axis) == FitStatus::ok &&
+               fitter.radius_profile(shaft.points, shaft.normals, {}, axis, slices, count) == FitStatus::ok &&
+               match_profile(std::span(slices).first(static_cast<std::size_t>(count)), part, {}).status ==
+                   FitStatus::ok;
+    };
+    ASSERT_TRUE(run(1));
+    const long news = binlight::testing::heap_allocations();
+    const long mallocs = binlight::testing::malloc_calls();
+    bool all_ok = true;
+    for (std::uint64_t seed = 2; seed <= 6; ++seed) {
+        all_ok = all_ok && run(seed);
+    }
+    EXPECT_EQ(binlight::testing::heap_allocations() - news, 0);
+    EXPECT_EQ(binlight::testing::malloc_calls() - mallocs, 0);
+    EXPECT_TRUE(all_ok);
 }
 
 }  // namespace
