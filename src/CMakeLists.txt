@@ -10,6 +10,10 @@ add_library(binlight_cloud STATIC cloud/normals.cpp cloud/outliers.cpp cloud/wor
                               cloud/segmentation.cpp)
 target_link_libraries(binlight_cloud PUBLIC binlight_options Eigen3::Eigen)
 
+add_library(binlight_fit STATIC fit/models.cpp fit/refiner.cpp fit/fitter.cpp fit/extent.cpp
+                            fit/rotational.cpp fit/profile_match.cpp)
+target_link_libraries(binlight_fit PUBLIC binlight_options Eigen3::Eigen)
+
 add_library(binlight_light STATIC light/pattern.cpp light/code_table.cpp light/stripe_decoder.cpp
                               light/phase_decoder.cpp light/triangulator.cpp light/line_decoder.cpp
                               light/light_plane.cpp light/line_triangulator.cpp)
