@@ -184,6 +184,41 @@ std::vector<std::vector<double>> ConfigTable::number_rows(std::string_view key, 
     return rows;
 }
 
+std::vector<std::string> ConfigTable::strings(std::string_view key, std::vector<std::string> fallback,
+                                              const std::vector<std::string>& allowed, std::size_t max_count) {
+    const toml::node* node = lookup(key);
+    if (node == nullptr) {
+        return fallback;
+    }
+    const std::string expected =
+        "expected an array of 1 to " + std::to_string(max_count) + " distinct strings from " + join(allowed);
+    const toml::array* array = node->as_array();
+    if (array == nullptr || array->empty() || array->size() > max_count) {
+        fail(key, expected);
+    }
+    std::vector<std::string> values;
+    for (const toml::node& element : *array) {
+        auto value = element.value_exact<std::string>();
+        if (!value) {
+            fail(key, expected);
+        }
+        bool known = false;
+        for (const auto& option : allowed) {
+            known = known || option == *value;
+        }
+        if (!known) {
+            fail(key, "\"" + *value + "\" is not one of " + join(allowed));
+        }
+        for (const auto& earlier : values) {
+            if (earlier == *value) {
+                fail(key, "\"" + *value + "\" is listed twice");
+            }
+        }
+        values.push_back(*value);
+    }
+    return values;
+}
+
 ConfigTable ConfigTable::table(std::string_view key) {
     const toml::node* node = lookup(key);
     std::string child_path = path_.empty() ? std::string(key) : path_ + "." + std::string(key);

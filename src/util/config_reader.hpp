@@ -39,6 +39,10 @@ public:
                                 double max);
     // An array of rows, each an array of `columns` numbers within [min, max].
     std::vector<std::vector<double>> number_rows(std::string_view key, std::size_t columns, double min, double max);
+    // An array of 1 to `max_count` distinct strings, each one of `allowed`;
+    // `fallback` when the key is absent.
+    std::vector<std::string> strings(std::string_view key, std::vector<std::string> fallback,
+                                     const std::vector<std::string>& allowed, std::size_t max_count);
     bool has(std::string_view key) const;
 
     ConfigTable table(std::string_view key);

@@ -229,6 +229,24 @@ TEST(ConfigTable, NumberRows) {
     }
 }
 
+TEST(ConfigTable, StringsFromAnAllowedSet) {
+    const toml::table document = parse_toml_string(
+        "good = [\"+z\", \"-z\"]\nunknown = [\"+w\"]\ntwice = [\"+z\", \"+z\"]\nempty = []\nnumber = [1]\n"
+        "flat = \"+z\"\nlong = [\"+x\", \"-x\", \"+z\"]\n",
+        kFile);
+    ConfigTable root = ConfigTable::root(document, kFile);
+    const std::vector<std::string> allowed{"+x", "-x", "+z", "-z"};
+    EXPECT_EQ(root.strings("good", {}, allowed, 2), (std::vector<std::string>{"+z", "-z"}));
+    EXPECT_EQ(root.strings("absent", {"-x"}, allowed, 2), (std::vector<std::string>{"-x"}));
+    EXPECT_TRUE(contains(error_of([&] { root.strings("unknown", {}, allowed, 2); }), "\"+w\" is not one of"));
+    EXPECT_TRUE(contains(error_of([&] { root.strings("twice", {}, allowed, 2); }), "listed twice"));
+    for (const char* key : {"empty", "number", "flat", "long"}) {
+        const std::string message = error_of([&] { root.strings(key, {}, allowed, 2); });
+        EXPECT_TRUE(contains(message, std::string("cell.toml: ") + key)) << key;
+        EXPECT_TRUE(contains(message, "expected an array of 1 to 2 distinct strings")) << key;
+    }
+}
+
 TEST(ParseToml, SyntaxErrorsCarryLineAndColumn) {
     const std::string message = error_of([] { parse_toml_string("a = 1\nb = = 2\n", "broken.toml"); });
     EXPECT_TRUE(contains(message, "broken.toml:2:"));
