@@ -1,13 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One binary per area; tests run in parallel under CTest.
+# One binary per area; tests run in parallel under CTest. PREFIX, if given,
+# starts every test's CTest name, so `ctest -R PREFIX` selects the area.
 function(binlight_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "PREFIX" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${ARG_PREFIX}"
                        PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "BINLIGHT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
@@ -38,3 +39,8 @@ binlight_test(real_data_test SOURCES real/real_data_test.cpp
               LIBS binlight_cli_commands binlight_capture opencv_core opencv_imgcodecs opencv_structured_light
                    Eigen3::Eigen
               LABELS real)
+# The simulator's solids are the independent reference for the pick geometry.
+binlight_test(pick_test
+              SOURCES pick/part_model_test.cpp pick/gripper_model_test.cpp pick/shipped_models_test.cpp
+              LIBS binlight_pick binlight_sim
+              LABELS unit PREFIX pick.)
