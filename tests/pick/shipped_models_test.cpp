@@ -1,7 +1,8 @@
 // The part and gripper files shipped in firmware_config/ load, describe the
 // simulator's default parts, and every grasp in them is geometrically sound:
 // a cup sits on the surface with its approach into the part, a pinch holds
-// the part between the fingers.
+// the part between the fingers, and neither gripper cuts into the part it
+// takes.
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 
 #include "drivers/sim/scene.hpp"
 #include "drivers/sim/solid.hpp"
+#include "pick/collision.hpp"
 #include "pick/model_test_support.hpp"
 #include "pick/part_model.hpp"
 
@@ -134,6 +136,29 @@ TEST(ShippedModels, EveryGraspSitsOnItsPart) {
                     EXPECT_NEAR(sim::signed_distance(solid, tcp + half_width * x), 0.0, 1e-9) << what;
                     EXPECT_NEAR(sim::signed_distance(solid, tcp - half_width * x), 0.0, 1e-9) << what;
                 }
+            }
+        }
+    }
+}
+
+TEST(ShippedModels, NoGripperCutsIntoThePartItTakes) {
+    const GripperLibrary grippers = shipped_grippers();
+    for (const PartModel& part : shipped_parts().parts) {
+        const sim::SolidShape solid = sim_shape(part.shape);
+        std::vector<cloud::Point3f> surface;
+        for (const Eigen::Vector3d& p : sim::surface_samples(solid, 0.5)) {
+            surface.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+        }
+        for (const GraspModel& grasp : part.grasps) {
+            const GripperModel& gripper = grippers.grippers[grasp.gripper_index];
+            for (const GraspPlacement& at : placements(grasp)) {
+                GripperSolidParams params{.approach_mm = grasp.approach_mm, .clearance_mm = 0.5};
+                if (gripper.kind == GripperKind::parallel) {
+                    params.opening_mm = approach_opening_mm(gripper, grasp_width_mm(part.shape, grasp, at));
+                }
+                const GripperSolids solids = gripper_solids(gripper, grasp_tool_pose(part.shape, grasp, at), params);
+                EXPECT_EQ(count_points_in_gripper(solids, surface, contact_ignore(gripper, params)), 0u)
+                    << part.name << "/" << grasp.name << " at z " << at.z << ", angle " << at.angle_rad;
             }
         }
     }
