@@ -14,9 +14,9 @@ add_library(binlight_light STATIC light/pattern.cpp light/code_table.cpp light/s
                               light/light_plane.cpp light/line_triangulator.cpp)
 target_link_libraries(binlight_light PUBLIC binlight_options binlight_geom)
 
-# Part and gripper models, the gripper collision check.
+# Part and gripper models, the gripper collision check, robot pose formats.
 add_library(binlight_pick STATIC pick/part_shape.cpp pick/model_files.cpp pick/gripper_model.cpp
-                             pick/part_model.cpp pick/collision.cpp)
+                             pick/part_model.cpp pick/collision.cpp pick/pose_format.cpp)
 target_link_libraries(binlight_pick PUBLIC binlight_options binlight_geom binlight_util Eigen3::Eigen)
 
 add_library(binlight_capture STATIC capture/capture.cpp capture/opencv_calibration.cpp capture/ply.cpp)

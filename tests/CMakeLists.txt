@@ -42,6 +42,6 @@ binlight_test(real_data_test SOURCES real/real_data_test.cpp
 # The simulator's solids are the independent reference for the pick geometry.
 binlight_test(pick_test
               SOURCES pick/part_model_test.cpp pick/gripper_model_test.cpp pick/collision_test.cpp
-                      pick/shipped_models_test.cpp support/allocation_counter.cpp
+                      pick/pose_format_test.cpp pick/shipped_models_test.cpp support/allocation_counter.cpp
               LIBS binlight_pick binlight_sim
               LABELS unit PREFIX pick.)
