@@ -1,8 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One binary per area; tests run in parallel under CTest. PREFIX names the
-# area in CTest's test names (`ctest -R fit` then finds fit_test's tests).
+# One binary per area; tests run in parallel under CTest. PREFIX, if given,
+# starts every test's CTest name, so `ctest -R PREFIX` selects the area.
 function(binlight_test name)
   cmake_parse_arguments(ARG "" "PREFIX" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -45,3 +45,9 @@ binlight_test(real_data_test SOURCES real/real_data_test.cpp
               LIBS binlight_cli_commands binlight_capture opencv_core opencv_imgcodecs opencv_structured_light
                    Eigen3::Eigen
               LABELS real)
+# The simulator's solids are the independent reference for the pick geometry.
+binlight_test(pick_test
+              SOURCES pick/part_model_test.cpp pick/gripper_model_test.cpp pick/collision_test.cpp
+                      pick/pose_format_test.cpp pick/shipped_models_test.cpp support/allocation_counter.cpp
+              LIBS binlight_pick binlight_sim
+              LABELS unit PREFIX pick.)
