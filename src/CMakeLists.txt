@@ -10,7 +10,7 @@ add_library(binlight_cloud STATIC cloud/normals.cpp cloud/outliers.cpp)
 target_link_libraries(binlight_cloud PUBLIC binlight_options Eigen3::Eigen)
 
 add_library(binlight_fit STATIC fit/models.cpp fit/refiner.cpp fit/fitter.cpp fit/extent.cpp
-                            fit/rotational.cpp fit/profile_match.cpp)
+                            fit/rotational.cpp fit/profile_match.cpp fit/surface_fitter.cpp)
 target_link_libraries(binlight_fit PUBLIC binlight_options Eigen3::Eigen)
 
 add_library(binlight_light STATIC light/pattern.cpp light/code_table.cpp light/stripe_decoder.cpp
