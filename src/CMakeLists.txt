@@ -21,19 +21,29 @@ target_link_libraries(binlight_light PUBLIC binlight_options binlight_geom)
 
 # Part and gripper models, the gripper collision check, robot pose formats.
 add_library(binlight_pick STATIC pick/part_shape.cpp pick/model_files.cpp pick/gripper_model.cpp
-                             pick/part_model.cpp pick/collision.cpp pick/pose_format.cpp)
-target_link_libraries(binlight_pick PUBLIC binlight_options binlight_geom binlight_util Eigen3::Eigen)
+                             pick/part_model.cpp pick/collision.cpp pick/pose_format.cpp pick/part_finder.cpp
+                             pick/pick_planner.cpp)
+target_link_libraries(binlight_pick PUBLIC binlight_options binlight_geom binlight_util binlight_cloud binlight_fit
+                      Eigen3::Eigen)
+
+add_library(binlight_cell STATIC cell/cell_config.cpp)
+target_link_libraries(binlight_cell PUBLIC binlight_pick PRIVATE binlight_util)
 
 add_library(binlight_capture STATIC capture/capture.cpp capture/opencv_calibration.cpp capture/ply.cpp)
 target_link_libraries(binlight_capture
   PUBLIC binlight_geom binlight_light
   PRIVATE binlight_util nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
-add_library(binlight_cli_commands STATIC cli/decode_command.cpp cli/line_decode_command.cpp cli/stripe_scan.cpp)
+add_library(binlight_cli_commands STATIC cli/decode_command.cpp cli/line_decode_command.cpp cli/stripe_scan.cpp
+                                     cli/process_command.cpp)
 target_link_libraries(binlight_cli_commands
-  PUBLIC binlight_light binlight_capture
-  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  PUBLIC binlight_light binlight_capture binlight_cell binlight_pick
+  PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 
+# The cell configuration `binlight process` reads unless told otherwise.
+set(BINLIGHT_DEFAULT_CELL_CONFIG "${PROJECT_SOURCE_DIR}/firmware_config/cell.toml" CACHE STRING
+    "cell configuration file the tools read by default")
 add_executable(binlight cli/binlight_main.cpp)
+target_compile_definitions(binlight PRIVATE BINLIGHT_DEFAULT_CELL_CONFIG="${BINLIGHT_DEFAULT_CELL_CONFIG}")
 target_link_libraries(binlight PRIVATE binlight_cli_commands CLI11::CLI11)
 install(TARGETS binlight RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -3,12 +3,14 @@
 //   binlight decode CAPTURE --out DIR [--json] [--method auto|column|row|both|linear]
 //                   [--shadow-threshold N] [--bit-threshold N] [--min-modulation N]
 //                   [--line-threshold N] [--line-fraction F] [--line-max-run N]
+//   binlight process CAPTURE [--config FILE] [--part NAME] [--json] [--png OUT.png]
 
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
 #include "cli/decode_command.hpp"
+#include "cli/process_command.hpp"
 
 int main(int argc, char** argv) {
     CLI::App app{"binlight: look at and test a structured-light bin-picking cell"};
@@ -46,9 +48,22 @@ int main(int argc, char** argv) {
         ->add_option("--line-max-run", decode.line.max_run_px, "line scans: widest run (camera pixels) taken as a line")
         ->check(CLI::Range(1, 4096));
 
+    binlight::cli::ProcessCommandOptions process;
+    process.config = BINLIGHT_DEFAULT_CELL_CONFIG;
+    CLI::App* process_command =
+        app.add_subcommand("process", "find the parts in a capture and list the picks, as the cell would");
+    process_command->add_option("capture", process.capture, "capture folder or manifest file")->required();
+    process_command->add_option("--config", process.config, "cell configuration (default: the simulated cell's)");
+    process_command->add_option("--part", process.part, "look for this part model only (name or number)");
+    process_command->add_flag("--json", process.json, "print the detections, picks and timings as JSON");
+    process_command->add_option("--png", process.png, "also draw what was found onto the white frame");
+
     CLI11_PARSE(app, argc, argv);
     if (decode_command->parsed()) {
         return binlight::cli::run_decode(decode, std::cout, std::cerr);
+    }
+    if (process_command->parsed()) {
+        return binlight::cli::run_process(process, std::cout, std::cerr);
     }
     return 2;
 }

@@ -1,0 +1,816 @@
+#include "pick/part_finder.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
+
+#include "cloud/working_cloud.hpp"
+#include "fit/point_span.hpp"
+
+namespace binlight::pick {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A gap along the axis wider than this (mm) ends a cylinder's or cone's
+// seen extent: a few missing pixels do not, another part lying across does.
+constexpr double kExtentGapMm = 2.0;
+constexpr double kExtentTrim = 0.005;
+// A face is a rectangle when its points spread like one (SegmentFit), a
+// disc below; a face partly hidden still shows this share of each side.
+constexpr double kMinRectangularity = 0.9;
+constexpr double kMinPartialFace = 0.6;
+
+double ms_since(Clock::time_point& start) {
+    const Clock::time_point now = Clock::now();
+    const double ms = std::chrono::duration<double, std::milli>(now - start).count();
+    start = now;
+    return ms;
+}
+
+// A right-handed rotation whose column `axis` is `along` and whose column
+// `second` lies as close to `towards` as possible.
+Eigen::Matrix3d frame_with(int axis, const Eigen::Vector3d& along, int second, const Eigen::Vector3d& towards) {
+    Eigen::Matrix3d r;
+    const Eigen::Vector3d a = along.normalized();
+    Eigen::Vector3d b = towards - a * a.dot(towards);
+    if (b.squaredNorm() < 1e-12) {
+        Eigen::Vector3d e1;
+        Eigen::Vector3d e2;
+        fit::orthonormal_basis(a, e1, e2);
+        b = e1;
+    }
+    b.normalize();
+    r.col(axis) = a;
+    r.col(second) = b;
+    const int third = 3 - axis - second;
+    // Cyclic order (x, y, z): col(k) = col(k + 1) x col(k + 2).
+    r.col(third) = r.col((third + 1) % 3).cross(r.col((third + 2) % 3));
+    return r;
+}
+
+Eigen::Isometry3d pose_of(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& origin) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = rotation;
+    pose.translation() = origin;
+    return pose;
+}
+
+// Distance of p from the line through `point` along unit `axis`.
+double line_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& point, const Eigen::Vector3d& axis) {
+    const Eigen::Vector3d q = p - point;
+    return (q - axis * axis.dot(q)).norm();
+}
+
+}  // namespace
+
+const char* fit_kind_name(FitKind kind) {
+    switch (kind) {
+    case FitKind::none:
+        return "none";
+    case FitKind::plane:
+        return "plane";
+    case FitKind::sphere:
+        return "sphere";
+    case FitKind::cylinder:
+        return "cylinder";
+    case FitKind::cone:
+        return "cone";
+    }
+    return "none";
+}
+
+PartFinder::PartFinder(int camera_width, int camera_height, const PartLibrary& library, const PartFinderParams& params)
+    : library_(library),
+      params_(params),
+      camera_width_(camera_width),
+      camera_height_(camera_height),
+      work_(cloud::sampled_extent(camera_width, std::max(1, params.stride)),
+            cloud::sampled_extent(camera_height, std::max(1, params.stride))),
+      normals_(work_.points.size()),
+      roles_(work_.points.size()),
+      mask_(work_.points.size()),
+      white_(work_.points.size()),
+      segmenter_(work_.width, work_.height, params.max_segments),
+      fitter_(static_cast<std::size_t>(params.max_segment_points)),
+      fits_(static_cast<std::size_t>(params.max_segments)),
+      detections_(static_cast<std::size_t>(params.max_detections)) {
+    if (params.stride < 1 || params.bin_lattice < 1 || params.max_segment_points < 10 ||
+        params.max_refine_points < 10 || params.max_detections < 1) {
+        throw std::invalid_argument(
+            "PartFinder: stride, bin_lattice, max_segment_points, max_refine_points and "
+            "max_detections out of range");
+    }
+    const auto cells = static_cast<std::size_t>(params.max_segment_points);
+    sampled_points_.reserve(cells);
+    sampled_normals_.reserve(cells);
+    flags_.resize(cells);
+    // Room for the segment's own cells and as many again from its edge band.
+    const std::size_t full = 2 * cells * static_cast<std::size_t>(params.stride * params.stride);
+    full_points_.reserve(full);
+    full_flags_.resize(full);
+    full_indices_.reserve(full);
+    extent_scratch_.resize(full);
+    refine_indices_.reserve(static_cast<std::size_t>(params.max_refine_points));
+    min_radius_ = std::numeric_limits<double>::infinity();
+    max_radius_ = 0.0;
+    for (const PartModel& part : library.parts) {
+        const PartShape& s = part.shape;
+        const auto radius_range = [&](double r) {
+            const double slack = std::max(part.tolerance_mm, part.tolerance_rel * r);
+            min_radius_ = std::min(min_radius_, r - slack);
+            max_radius_ = std::max(max_radius_, r + slack);
+        };
+        switch (s.primitive) {
+        case PartPrimitive::sphere:
+            want_sphere_ = true;
+            radius_range(s.radius);
+            break;
+        case PartPrimitive::cylinder:
+            want_cylinder_ = true;
+            radius_range(s.radius);
+            break;
+        case PartPrimitive::shaft:
+            want_cylinder_ = true;
+            for (const ShaftSection& section : s.shaft_sections()) {
+                radius_range(section.radius);
+            }
+            break;
+        case PartPrimitive::cone: {
+            want_cone_ = true;
+            const double half_angle = std::atan2(s.radius, s.length) * 180.0 / M_PI;
+            const double slack =
+                std::atan2(std::max(part.tolerance_mm, part.tolerance_rel * s.length), s.length) * 180.0 / M_PI + 3.0;
+            cone_min_deg_ = std::min(cone_min_deg_, half_angle - slack);
+            cone_max_deg_ = std::max(cone_max_deg_, half_angle + slack);
+            break;
+        }
+        case PartPrimitive::box:
+            break;
+        }
+    }
+    min_radius_ = std::max(0.5, std::isfinite(min_radius_) ? min_radius_ : 0.5);
+    cone_min_deg_ = std::max(1.0, cone_min_deg_);
+    cone_max_deg_ = std::min(89.0, std::max(cone_min_deg_, cone_max_deg_));
+}
+
+void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedCloud& camera_cloud,
+                        const Eigen::Isometry3d& T_base_camera) {
+    sampled_points_.clear();
+    sampled_normals_.clear();
+    full_points_.clear();
+    const std::span<const std::int32_t> labels = segmenter_.labels();
+    const int stride = params_.stride;
+    const int reach = params_.completion_cells;
+    const Eigen::Matrix3f rotation = T_base_camera.linear().cast<float>();
+    const Eigen::Vector3f translation = T_base_camera.translation().cast<float>();
+    const auto add_full = [&](int row, int col) {
+        for (int y = row * stride; y < std::min(camera_height_, (row + 1) * stride); ++y) {
+            for (int x = col * stride; x < std::min(camera_width_, (col + 1) * stride); ++x) {
+                const cloud::Point3f& q = camera_cloud.at(x, y);
+                if (q.valid() && full_points_.size() < full_points_.capacity()) {
+                    full_points_.push_back(rotation * Eigen::Vector3f(q.x, q.y, q.z) + translation);
+                }
+            }
+        }
+    };
+    // The edge band left out of a segment: content cells with no segment
+    // within `reach` cells of it. Their points join the fit's
+    // full-resolution points (if they lie on the fitted shape), so a face's
+    // extent is not shrunk by the edge marking.
+    const auto borders_segment = [&](int row, int col) {
+        for (int r = std::max(0, row - reach); r <= std::min(work_.height - 1, row + reach); ++r) {
+            for (int c = std::max(0, col - reach); c <= std::min(work_.width - 1, col + reach); ++c) {
+                if (labels[static_cast<std::size_t>(r) * work_.width + c] == segment.label) {
+                    return true;
+                }
+            }
+        }
+        return false;
+    };
+    for (int row = std::max(0, segment.min_row - reach); row <= std::min(work_.height - 1, segment.max_row + reach);
+         ++row) {
+        for (int col = std::max(0, segment.min_col - reach); col <= std::min(work_.width - 1, segment.max_col + reach);
+             ++col) {
+            const std::size_t i = static_cast<std::size_t>(row) * work_.width + col;
+            if (labels[i] == segment.label) {
+                if (sampled_points_.size() == sampled_points_.capacity()) {
+                    continue;
+                }
+                const cloud::Point3f& p = work_.points[i];
+                const cloud::SurfaceNormal& n = normals_[i];
+                sampled_points_.emplace_back(p.x, p.y, p.z);
+                sampled_normals_.emplace_back(n.x, n.y, n.z);
+                add_full(row, col);
+            } else if (reach > 0 && labels[i] < 0 && roles_[i] == cloud::BinRole::content &&
+                       borders_segment(row, col)) {
+                add_full(row, col);
+            }
+        }
+    }
+}
+
+SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t seed) {
+    SegmentFit out;
+    const fit::PointSpan points(sampled_points_);
+    const fit::NormalSpan normals(sampled_normals_);
+    const double n = static_cast<double>(points.size());
+    fit::FitParams fit_params;
+    fit_params.ransac = params_.ransac;
+    fit_params.ransac.seed = seed;
+    fit_params.ransac.min_inliers = std::min(params_.ransac.min_inliers, static_cast<int>(points.size()));
+    fit_params.refine = false;  // refined below on the full-resolution points
+    const std::span<std::uint8_t> flags(flags_.data(), points.size());
+    const fit::PointSpan full(full_points_);
+    const std::span<std::uint8_t> full_flags(full_flags_.data(), full_points_.size());
+
+    // The full-resolution points within the inlier distance of a shape:
+    // flagged, and an evenly spread subset of them to refine with.
+    const auto take_full = [&](const auto& model, const auto& shape) {
+        int count = 0;
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            const bool in = model.distance(shape, fit::to_double(full[i])) <= params_.ransac.distance_threshold_mm;
+            full_flags[i] = in ? 1 : 0;
+            count += in ? 1 : 0;
+        }
+        refine_indices_.clear();
+        const std::size_t step = std::max<std::size_t>(
+            1, (count + params_.max_refine_points - 1) / static_cast<std::size_t>(params_.max_refine_points));
+        std::size_t seen = 0;
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (full_flags[i] != 0 && seen++ % step == 0 && refine_indices_.size() < refine_indices_.capacity()) {
+                refine_indices_.push_back(static_cast<std::uint32_t>(i));
+            }
+        }
+        return count;
+    };
+    const auto rms_of = [&](const auto& model, const auto& shape) {
+        double sum = 0.0;
+        int count = 0;
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (full_flags[i] != 0) {
+                const double d = model.distance(shape, fit::to_double(full[i]));
+                sum += d * d;
+                ++count;
+            }
+        }
+        return count > 0 ? std::sqrt(sum / count) : std::numeric_limits<double>::infinity();
+    };
+    // Where along its axis a cylinder's inliers lie, the outermost half
+    // percent at either end left out (mixed pixels beyond an end lie on the
+    // surface's continuation); the point moves to the middle.
+    const auto trimmed_extent = [&](fit::Cylinder& c) {
+        std::size_t count = 0;
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (full_flags[i] != 0) {
+                extent_scratch_[count++] = c.axis.dot(fit::to_double(full[i]) - c.point);
+            }
+        }
+        if (count < 2) {
+            return;
+        }
+        const auto begin = extent_scratch_.begin();
+        const auto low = static_cast<std::ptrdiff_t>(count * kExtentTrim);
+        const auto high = static_cast<std::ptrdiff_t>(count - 1) - low;
+        std::nth_element(begin, begin + low, begin + static_cast<std::ptrdiff_t>(count));
+        const double lo = extent_scratch_[static_cast<std::size_t>(low)];
+        std::nth_element(begin, begin + high, begin + static_cast<std::ptrdiff_t>(count));
+        const double hi = extent_scratch_[static_cast<std::size_t>(high)];
+        c.point += c.axis * (0.5 * (lo + hi));
+        c.length = hi - lo;
+    };
+    // Every full-resolution inlier, for the extent along an axis.
+    const auto flagged_indices = [&]() {
+        full_indices_.clear();
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (full_flags[i] != 0) {
+                full_indices_.push_back(static_cast<std::uint32_t>(i));
+            }
+        }
+        return std::span<const std::uint32_t>(full_indices_);
+    };
+    // Refines on the full-resolution points, twice (the second pass on the
+    // points near the refined shape); returns the inlier count.
+    const auto refine_full = [&](const auto& model, auto& shape) {
+        int count = 0;
+        for (int pass = 0; pass < 2; ++pass) {
+            count = take_full(model, shape);
+            auto refined = shape;
+            if (count >= std::remove_cvref_t<decltype(model)>::kSampleSize + 1 &&
+                refiner_.refine(model, full, refine_indices_, refined, params_.refine_evaluations).ok &&
+                model.within_limits(refined)) {
+                shape = refined;
+            }
+        }
+        return take_full(model, shape);
+    };
+
+    // The plane's rectangle: the bounding rectangle of the inliers along
+    // their principal directions in the plane.
+    const auto measure_rectangle = [&]() {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        int count = 0;
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (full_flags[i] != 0) {
+                mean += fit::to_double(full[i]);
+                ++count;
+            }
+        }
+        mean /= std::max(1, count);
+        Eigen::Vector3d u;
+        Eigen::Vector3d v;
+        fit::orthonormal_basis(out.plane.normal, u, v);
+        Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (full_flags[i] != 0) {
+                const Eigen::Vector3d d = fit::to_double(full[i]) - mean;
+                const Eigen::Vector2d q(d.dot(u), d.dot(v));
+                scatter.noalias() += q * q.transpose();
+            }
+        }
+        const double angle = 0.5 * std::atan2(2.0 * scatter(0, 1), scatter(0, 0) - scatter(1, 1));
+        out.e1 = std::cos(angle) * u + std::sin(angle) * v;
+        out.e2 = out.plane.normal.cross(out.e1);
+        double lo1 = std::numeric_limits<double>::infinity();
+        double hi1 = -lo1;
+        double lo2 = lo1;
+        double hi2 = -lo1;
+        double var1 = 0.0;
+        double var2 = 0.0;
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (full_flags[i] != 0) {
+                const Eigen::Vector3d d = fit::to_double(full[i]) - mean;
+                const double a1 = d.dot(out.e1);
+                const double a2 = d.dot(out.e2);
+                lo1 = std::min(lo1, a1);
+                hi1 = std::max(hi1, a1);
+                lo2 = std::min(lo2, a2);
+                hi2 = std::max(hi2, a2);
+                var1 += a1 * a1;
+                var2 += a2 * a2;
+            }
+        }
+        // The rectangle's sides from the inliers' extent along each
+        // direction, the outermost half percent left out (stray mixed
+        // pixels at an edge). A filled rectangle spreads its points with
+        // variance side^2 / 12, a disc or ellipse with diameter^2 / 16: that
+        // tells the two apart.
+        const auto quantile_span = [&](const Eigen::Vector3d& e, double& lo, double& hi) {
+            std::size_t k = 0;
+            for (std::size_t i = 0; i < full.size(); ++i) {
+                if (full_flags[i] != 0) {
+                    extent_scratch_[k++] = e.dot(fit::to_double(full[i]) - mean);
+                }
+            }
+            const auto begin = extent_scratch_.begin();
+            const auto low = static_cast<std::ptrdiff_t>(k * kExtentTrim);
+            const auto high = static_cast<std::ptrdiff_t>(k) - 1 - low;
+            std::nth_element(begin, begin + low, begin + static_cast<std::ptrdiff_t>(k));
+            lo = extent_scratch_[static_cast<std::size_t>(low)];
+            std::nth_element(begin, begin + high, begin + static_cast<std::ptrdiff_t>(k));
+            hi = extent_scratch_[static_cast<std::size_t>(high)];
+        };
+        if (count >= 2) {
+            quantile_span(out.e1, lo1, hi1);
+            quantile_span(out.e2, lo2, hi2);
+        }
+        var1 /= std::max(1, count);
+        var2 /= std::max(1, count);
+        out.length1 = hi1 - lo1;
+        out.length2 = hi2 - lo2;
+        out.rectangularity = out.length1 > 0.0 && out.length2 > 0.0
+                                 ? 6.0 * (var1 / (out.length1 * out.length1) + var2 / (out.length2 * out.length2))
+                                 : 0.0;
+        out.centre = mean + out.e1 * 0.5 * (lo1 + hi1) + out.e2 * 0.5 * (lo2 + hi2);
+        out.centre -= out.plane.normal * (out.plane.normal.dot(out.centre) - out.plane.d);  // onto the plane
+        if (out.length2 > out.length1) {
+            std::swap(out.length1, out.length2);
+            std::swap(out.e1, out.e2);
+            out.e2 = -out.e2;
+        }
+    };
+
+    // Every model the library needs; the best supported wins, and of
+    // nearly equally supported ones the closest fitting: a cylinder also
+    // fits a slender cone's points, a sphere a gently curved face's.
+    double best_ratio = 0.0;
+    double best_rms = std::numeric_limits<double>::infinity();
+    const auto consider = [&](FitKind kind, const auto& result) {
+        if (result.status != fit::FitStatus::ok) {
+            return false;
+        }
+        const double ratio = result.inliers / n;
+        if (ratio < params_.min_inlier_ratio) {
+            return false;
+        }
+        const bool clearly_better = ratio > best_ratio + 0.03;
+        const bool as_good = ratio >= best_ratio - 0.03 && result.rms_mm < best_rms;
+        if (out.kind != FitKind::none && !clearly_better && !as_good) {
+            return false;
+        }
+        out.kind = kind;
+        best_ratio = ratio;
+        best_rms = result.rms_mm;
+        return true;
+    };
+    const fit::PlaneModel plane_model;
+    fit::SphereModel sphere_model;
+    sphere_model.min_radius_mm = min_radius_;
+    sphere_model.max_radius_mm = max_radius_;
+    fit::CylinderModel cylinder_model;
+    cylinder_model.min_radius_mm = min_radius_;
+    cylinder_model.max_radius_mm = max_radius_;
+    fit::ConeModel cone_model;
+    cone_model.min_half_angle_deg = cone_min_deg_;
+    cone_model.max_half_angle_deg = cone_max_deg_;
+
+    // A plane first: most of a bin's faces are flat, and a clearly flat
+    // segment needs no other model.
+    const auto plane = fitter_.fit(plane_model, points, normals, fit_params, flags);
+    if (consider(FitKind::plane, plane)) {
+        out.plane = plane.shape;
+    }
+    const bool flat =
+        out.kind == FitKind::plane && best_ratio >= params_.plane_inlier_ratio && plane.rms_mm <= params_.plane_rms_mm;
+    if (!flat && want_sphere_) {
+        const auto r = fitter_.fit(sphere_model, points, normals, fit_params, flags);
+        if (consider(FitKind::sphere, r)) {
+            out.sphere = r.shape;
+        }
+    }
+    if (!flat && want_cylinder_) {
+        const auto r = fitter_.fit(cylinder_model, points, normals, fit_params, flags);
+        if (consider(FitKind::cylinder, r)) {
+            out.cylinder = r.shape;
+        }
+    }
+    if (!flat && want_cone_) {
+        const auto r = fitter_.fit(cone_model, points, normals, fit_params, flags);
+        if (consider(FitKind::cone, r)) {
+            out.cone = r.shape;
+        }
+    }
+    out.inlier_ratio = best_ratio;
+    switch (out.kind) {
+    case FitKind::plane: {
+        out.full_points = refine_full(plane_model, out.plane);
+        out.rms_mm = rms_of(plane_model, out.plane);
+        // Facing the camera side: up, out of the bin.
+        if (out.plane.normal.dot(segment.mean_normal.cast<double>()) < 0.0) {
+            out.plane.normal = -out.plane.normal;
+            out.plane.d = -out.plane.d;
+        }
+        measure_rectangle();
+        break;
+    }
+    case FitKind::sphere:
+        out.full_points = refine_full(sphere_model, out.sphere);
+        out.rms_mm = rms_of(sphere_model, out.sphere);
+        break;
+    case FitKind::cylinder:
+        out.full_points = refine_full(cylinder_model, out.cylinder);
+        out.rms_mm = rms_of(cylinder_model, out.cylinder);
+        trimmed_extent(out.cylinder);
+        break;
+    case FitKind::cone:
+        out.full_points = refine_full(cone_model, out.cone);
+        out.rms_mm = rms_of(cone_model, out.cone);
+        fit::measure_extent(out.cone, full, flagged_indices(), extent_scratch_, kExtentGapMm);
+        break;
+    case FitKind::none:
+        break;
+    }
+    return out;
+}
+
+void PartFinder::add_detection(const Detection& detection) {
+    // One part seen as several segments (a plate's top and side, a pin's
+    // side and cap) gives several detections; the better one stays.
+    const PartModel& part = library_.parts[static_cast<std::size_t>(detection.part)];
+    const double near = std::max(4.0, 0.35 * part.shape.bounding_radius());
+    for (std::size_t k = 0; k < detection_count_; ++k) {
+        Detection& other = detections_[k];
+        if (other.part != detection.part ||
+            (other.T_base_part.translation() - detection.T_base_part.translation()).norm() > near) {
+            continue;
+        }
+        const bool replace = (detection.complete && !other.complete) ||
+                             (detection.complete == other.complete && detection.points > other.points);
+        if (replace) {
+            other = detection;
+        }
+        return;
+    }
+    if (detection_count_ < detections_.size()) {
+        detections_[detection_count_++] = detection;
+    }
+}
+
+void PartFinder::match(int only_part) {
+    const std::size_t segment_count = segments_.size();
+    const double cos_coaxial = std::cos(params_.coaxial_angle_deg * M_PI / 180.0);
+    const auto score_of = [](const SegmentFit& f, bool complete) {
+        return std::clamp(f.inlier_ratio, 0.0, 1.0) * std::exp(-f.rms_mm / 0.3) * (complete ? 1.0 : 0.5);
+    };
+    for (std::size_t p = 0; p < library_.parts.size(); ++p) {
+        if (only_part >= 0 && static_cast<int>(p) != only_part) {
+            continue;
+        }
+        const PartModel& part = library_.parts[p];
+        const PartShape& shape = part.shape;
+        const double tol = part.tolerance_mm;
+        for (std::size_t s = 0; s < segment_count; ++s) {
+            SegmentFit& f = fits_[s];
+            Detection d;
+            d.part = static_cast<int>(p);
+            d.type = shape.primitive;
+            d.dims = shape;
+            d.segment = static_cast<int>(s);
+            d.points = segments_[s].points;
+            d.top_z = segments_[s].highest_z;
+            d.residual_mm = f.rms_mm;
+            bool found = false;
+            if (shape.primitive == PartPrimitive::sphere && f.kind == FitKind::sphere &&
+                part.dimension_matches(shape.radius, f.sphere.radius)) {
+                d.T_base_part = pose_of(Eigen::Matrix3d::Identity(), f.sphere.centre);
+                d.dims.radius = f.sphere.radius;
+                d.complete = true;
+                found = true;
+            } else if (shape.primitive == PartPrimitive::cylinder && f.kind == FitKind::cylinder &&
+                       part.dimension_matches(shape.radius, f.cylinder.radius) &&
+                       f.cylinder.length <= shape.length + 2.0 * tol) {
+                Eigen::Vector3d axis = f.cylinder.axis.z() < 0.0 ? Eigen::Vector3d(-f.cylinder.axis) : f.cylinder.axis;
+                Eigen::Vector3d centre = f.cylinder.point;
+                d.complete = f.cylinder.length >= shape.length - 2.0 * tol;
+                // A cap at one end of the seen extent fixes the position.
+                for (std::size_t c = 0; c < segment_count && !d.complete; ++c) {
+                    const SegmentFit& cap = fits_[c];
+                    if (cap.kind != FitKind::plane || std::abs(cap.plane.normal.dot(axis)) < cos_coaxial ||
+                        line_distance(cap.centre, f.cylinder.point, axis) > params_.coaxial_distance_mm + 0.5 * tol) {
+                        continue;
+                    }
+                    const double t = axis.dot(cap.centre - f.cylinder.point);
+                    if (std::abs(std::abs(t) - 0.5 * f.cylinder.length) > 3.0 + tol) {
+                        continue;
+                    }
+                    centre = f.cylinder.point + axis * (t - std::copysign(0.5 * shape.length, t));
+                    d.complete = true;
+                }
+                d.T_base_part = pose_of(frame_with(2, axis, 0, Eigen::Vector3d::UnitX()), centre);
+                d.dims.radius = f.cylinder.radius;
+                if (d.complete && f.cylinder.length >= shape.length - 2.0 * tol) {
+                    d.dims.length = f.cylinder.length;
+                }
+                found = true;
+            } else if (shape.primitive == PartPrimitive::cone && f.kind == FitKind::cone) {
+                const double nominal = std::atan2(shape.radius, shape.length);
+                const double slack = std::atan2(tol, shape.length);
+                if (std::abs(f.cone.half_angle_rad - nominal) <= slack &&
+                    f.cone.far_mm <= std::hypot(shape.radius, shape.length) + 2.0 * tol) {
+                    const Eigen::Vector3d z = -f.cone.axis;
+                    d.T_base_part = pose_of(frame_with(2, z, 0, Eigen::Vector3d::UnitX()),
+                                            f.cone.apex + f.cone.axis * (0.5 * shape.length));
+                    d.complete = true;
+                    found = true;
+                }
+            } else if (shape.primitive == PartPrimitive::shaft && f.kind == FitKind::cylinder) {
+                // The sections seen along this axis, each an interval of
+                // where the part's origin can be.
+                const Eigen::Vector3d axis =
+                    f.cylinder.axis.z() < 0.0 ? Eigen::Vector3d(-f.cylinder.axis) : f.cylinder.axis;
+                const auto sections = shape.shaft_sections();
+                const auto section_of = [&](double radius) {
+                    for (std::size_t k = 0; k < sections.size(); ++k) {
+                        if (part.dimension_matches(sections[k].radius, radius)) {
+                            return static_cast<int>(k);
+                        }
+                    }
+                    return -1;
+                };
+                if (section_of(f.cylinder.radius) < 0) {
+                    continue;
+                }
+                // For each direction of part z along the axis: the origin's
+                // admissible interval along the axis, from every coaxial
+                // section seen.
+                double best_width = std::numeric_limits<double>::infinity();
+                double best_origin = 0.0;
+                int best_flip = 0;
+                bool consistent_any = false;
+                for (const int flip : {1, -1}) {
+                    double lo = -std::numeric_limits<double>::infinity();
+                    double hi = std::numeric_limits<double>::infinity();
+                    bool consistent = true;
+                    for (std::size_t c = 0; c < segment_count && consistent; ++c) {
+                        const SegmentFit& g = fits_[c];
+                        if (g.kind != FitKind::cylinder || std::abs(g.cylinder.axis.dot(axis)) < cos_coaxial ||
+                            line_distance(g.cylinder.point, f.cylinder.point, axis) > params_.coaxial_distance_mm) {
+                            continue;
+                        }
+                        const int k = section_of(g.cylinder.radius);
+                        if (k < 0) {
+                            continue;
+                        }
+                        const AxisSpan span = shaft_section_span(shape, static_cast<std::size_t>(k));
+                        // Seen from a to b along `axis` (relative to f's point).
+                        const double mid = axis.dot(g.cylinder.point - f.cylinder.point);
+                        const double a = mid - 0.5 * g.cylinder.length;
+                        const double b = mid + 0.5 * g.cylinder.length;
+                        // Part z = flip axis; a point at axial t has part z
+                        // = flip (t - origin). The seen extent lies inside
+                        // the section: span.begin <= flip (t - o) <= span.end.
+                        double o_lo;
+                        double o_hi;
+                        if (flip > 0) {
+                            o_lo = b - span.end;
+                            o_hi = a - span.begin;
+                        } else {
+                            o_lo = span.begin + b;
+                            o_hi = span.end + a;
+                        }
+                        lo = std::max(lo, o_lo - tol);
+                        hi = std::min(hi, o_hi + tol);
+                        consistent = lo <= hi;
+                    }
+                    if (consistent && hi - lo < best_width) {
+                        best_width = hi - lo;
+                        best_origin = 0.5 * (lo + hi);
+                        best_flip = flip;
+                        consistent_any = true;
+                    }
+                }
+                if (!consistent_any) {
+                    continue;
+                }
+                d.T_base_part = pose_of(frame_with(2, axis * best_flip, 0, Eigen::Vector3d::UnitX()),
+                                        f.cylinder.point + axis * best_origin);
+                // Fixed when the interval is narrow and only one direction fits.
+                d.complete = best_width <= 4.0 * tol + 1.0;
+                found = true;
+            } else if (f.kind == FitKind::plane) {
+                const Eigen::Vector3d n = f.plane.normal;
+                if (shape.primitive == PartPrimitive::box) {
+                    if (f.rectangularity < kMinRectangularity) {
+                        continue;
+                    }
+                    // The face it is: its two sides match two of the box's.
+                    for (int k = 0; k < 3 && !found; ++k) {
+                        const int i = (k + 1) % 3;
+                        const int j = (k + 2) % 3;
+                        const bool i_long = shape.size[i] >= shape.size[j];
+                        const double a = i_long ? shape.size[i] : shape.size[j];
+                        const double b = i_long ? shape.size[j] : shape.size[i];
+                        if (std::abs(f.length1 - a) > 2.0 * tol || std::abs(f.length2 - b) > 2.0 * tol) {
+                            continue;
+                        }
+                        d.T_base_part =
+                            pose_of(frame_with(k, n, i_long ? i : j, f.e1), f.centre - n * (0.5 * shape.size[k]));
+                        d.complete = true;
+                        found = true;
+                    }
+                    // Part of the largest face (something lies on it).
+                    const int k = shape.size[0] <= shape.size[1] && shape.size[0] <= shape.size[2] ? 0
+                                  : shape.size[1] <= shape.size[2]                                 ? 1
+                                                                                                   : 2;
+                    const int i = (k + 1) % 3;
+                    const int j = (k + 2) % 3;
+                    const double a = std::max(shape.size[i], shape.size[j]);
+                    const double b = std::min(shape.size[i], shape.size[j]);
+                    if (!found && f.length1 <= a + 2.0 * tol && f.length2 <= b + 2.0 * tol &&
+                        f.length1 >= kMinPartialFace * a && f.length2 >= kMinPartialFace * b &&
+                        f.length2 > shape.size[k] + 2.0 * tol) {
+                        const bool i_long = shape.size[i] >= shape.size[j];
+                        d.T_base_part =
+                            pose_of(frame_with(k, n, i_long ? i : j, f.e1), f.centre - n * (0.5 * shape.size[k]));
+                        d.complete = false;
+                        found = true;
+                    }
+                } else {
+                    // An end disc of a solid of revolution: the origin lies
+                    // half the length behind it, whichever end it is.
+                    const auto disc = [&](double radius) {
+                        return f.rectangularity < kMinRectangularity &&
+                               part.dimension_matches(2.0 * radius, f.length1) &&
+                               part.dimension_matches(2.0 * radius, f.length2);
+                    };
+                    double end_radius = 0.0;
+                    double length = shape.length;
+                    Eigen::Vector3d z = n;
+                    if (shape.primitive == PartPrimitive::cylinder) {
+                        end_radius = shape.radius;
+                    } else if (shape.primitive == PartPrimitive::cone) {
+                        end_radius = shape.radius;
+                        z = -n;
+                    } else if (shape.primitive == PartPrimitive::shaft && shape.section_count > 0) {
+                        const auto sections = shape.shaft_sections();
+                        if (disc(sections.back().radius)) {
+                            end_radius = sections.back().radius;  // the +z end
+                        } else {
+                            end_radius = sections.front().radius;
+                            z = -n;
+                        }
+                    }
+                    if (end_radius > 0.0 && disc(end_radius)) {
+                        d.T_base_part =
+                            pose_of(frame_with(2, z, 0, Eigen::Vector3d::UnitX()), f.centre - n * (0.5 * length));
+                        // A shaft with ends of one radius leaves which end it is open.
+                        d.complete = shape.primitive != PartPrimitive::shaft ||
+                                     !part.dimension_matches(shape.shaft_sections().front().radius,
+                                                             shape.shaft_sections().back().radius);
+                        found = true;
+                    }
+                }
+            }
+            if (!found) {
+                continue;
+            }
+            d.score = score_of(f, d.complete);
+            f.detection = 1;
+            add_detection(d);
+        }
+    }
+    // Unknown objects: sizeable segments that explain no detection and lie
+    // on no detected part.
+    unknown_objects_ = 0;
+    for (std::size_t s = 0; s < segment_count; ++s) {
+        if (fits_[s].detection >= 0 || segments_[s].points < params_.unknown_min_points) {
+            continue;
+        }
+        const Eigen::Vector3d c = segments_[s].centroid.cast<double>();
+        bool on_part = false;
+        for (std::size_t k = 0; k < detection_count_ && !on_part; ++k) {
+            const Detection& d = detections_[k];
+            const double reach = library_.parts[static_cast<std::size_t>(d.part)].shape.bounding_radius() + 2.0;
+            on_part = (c - d.T_base_part.translation()).norm() <= reach;
+        }
+        unknown_objects_ += on_part ? 0 : 1;
+    }
+}
+
+void PartFinder::find(const cloud::OrganisedCloud& camera_cloud, std::span<const float> white,
+                      const Eigen::Isometry3d& T_base_camera, const cloud::BinGeometry& bin_prior, int only_part) {
+    if (camera_cloud.width != camera_width_ || camera_cloud.height != camera_height_ ||
+        (!white.empty() && white.size() != camera_cloud.points.size())) {
+        throw std::invalid_argument("PartFinder: a " + std::to_string(camera_cloud.width) + "x" +
+                                    std::to_string(camera_cloud.height) + " cloud for a finder of " +
+                                    std::to_string(camera_width_) + "x" + std::to_string(camera_height_));
+    }
+    Clock::time_point start = Clock::now();
+    timings_ = {};
+    const int stride = params_.stride;
+    cloud::sample_into_frame(camera_cloud, T_base_camera, stride, work_);
+    for (int row = 0; row < work_.height; ++row) {
+        for (int col = 0; col < work_.width; ++col) {
+            const std::size_t i = static_cast<std::size_t>(row) * work_.width + col;
+            white_[i] = white.empty()
+                            ? 0.0f
+                            : white[static_cast<std::size_t>(cloud::sampled_pixel(row, stride, camera_height_)) *
+                                        camera_width_ +
+                                    cloud::sampled_pixel(col, stride, camera_width_)];
+        }
+    }
+    timings_.sample_ms = ms_since(start);
+
+    cloud::NormalParams normal_params = params_.normals;
+    normal_params.viewpoint = T_base_camera.translation().cast<float>();
+    for (int row = 0; row < work_.height; ++row) {
+        for (int col = 0; col < work_.width; ++col) {
+            mask_[static_cast<std::size_t>(row) * work_.width + col] =
+                row % params_.bin_lattice == 0 && col % params_.bin_lattice == 0 ? 1 : 0;
+        }
+    }
+    cloud::estimate_normals(work_, normal_params, normals_, mask_);
+    bin_ = cloud::find_bin(work_, normals_, bin_prior, params_.bin_search);
+    cloud::classify_bin_points(work_, bin_.geometry, params_.content, roles_);
+    timings_.bin_ms = ms_since(start);
+
+    for (std::size_t i = 0; i < roles_.size(); ++i) {
+        mask_[i] = roles_[i] == cloud::BinRole::content ? 1 : 0;
+    }
+    cloud::estimate_normals(work_, normal_params, normals_, mask_);
+    timings_.normals_ms = ms_since(start);
+
+    cloud::SegmentationParams segmentation = params_.segmentation;
+    segments_ =
+        segmenter_.segment(work_, normals_, roles_, white.empty() ? std::span<const float>() : white_, segmentation);
+    timings_.segment_ms = ms_since(start);
+
+    for (std::size_t s = 0; s < segments_.size(); ++s) {
+        fits_[s] = SegmentFit{};
+        if (segments_[s].points > params_.max_segment_points) {
+            continue;
+        }
+        gather(segments_[s], camera_cloud, T_base_camera);
+        fits_[s] = fit_segment(segments_[s], 0x9e3779b97f4a7c15ULL ^ s);
+    }
+    timings_.fit_ms = ms_since(start);
+
+    detection_count_ = 0;
+    match(only_part);
+    timings_.match_ms = ms_since(start);
+}
+
+}  // namespace binlight::pick

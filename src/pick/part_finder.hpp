@@ -1,0 +1,193 @@
+#pragma once
+// From the camera's organised cloud to the parts in the bin, each with its
+// pose and measured dimensions, against the part library:
+//
+//   1. sample every `stride`-th pixel into the base frame (cloud/working_cloud)
+//   2. normals on a sparse lattice -> the bin from the data (cloud/bin_model)
+//   3. the bin's content; normals there; segments (cloud/segmentation)
+//   4. per segment: the primitive that explains it (plane, sphere, cylinder,
+//      cone: RANSAC on the sampled points with normals, then refinement on
+//      the segment's full-resolution points), its extent
+//   5. segments to parts: a primitive whose dimensions match a part model
+//      (a cylinder of the pin's radius, a rectangle of a plate's face, a
+//      disc of a cap...), completed from neighbouring segments of the same
+//      part (a cylinder's visible cap fixes where along its axis it is, a
+//      bolt's head which way it points), duplicates of one part merged
+//   6. segments that match nothing are counted as unknown objects
+//
+// Every buffer is sized at construction from the camera size and the
+// params; find() reuses them (the refinement's Levenberg-Marquardt is the
+// one place that still allocates, see fit/refiner.hpp).
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "cloud/bin_model.hpp"
+#include "cloud/normals.hpp"
+#include "cloud/organised_cloud.hpp"
+#include "cloud/segmentation.hpp"
+#include "fit/fitter.hpp"
+#include "fit/refiner.hpp"
+#include "pick/part_model.hpp"
+
+namespace binlight::pick {
+
+struct PartFinderParams {
+    int stride = 3;
+    cloud::NormalParams normals{};
+    int bin_lattice = 2;  // the bin is searched on every bin_lattice-th sampled point
+    cloud::BinSearchParams bin_search{};
+    cloud::ContentParams content{};
+    cloud::SegmentationParams segmentation{};
+    int max_segments = 256;
+    int max_detections = 64;
+    // Segments larger than this (sampled points) are not fitted.
+    int max_segment_points = 20000;
+    // RANSAC on the sampled points with normals, refinement on at most
+    // max_refine_points full-resolution ones.
+    fit::RansacParams ransac{};
+    int max_refine_points = 4000;
+    // Edge cells this close to a segment (sampled cells) lend it their
+    // points where those lie on its fitted shape.
+    int completion_cells = 3;
+    int refine_evaluations = 100;
+    // A segment is the primitive when this share of its points are inliers.
+    double min_inlier_ratio = 0.8;
+    // A plane explains a segment when it is at least this share and this
+    // flat (RMS, mm); curved models are then not tried.
+    double plane_inlier_ratio = 0.95;
+    double plane_rms_mm = 0.15;
+    // Segments of at least this many sampled points that match no part are
+    // unknown objects; smaller ones are slivers.
+    int unknown_min_points = 200;
+    // Two segments lie on one axis (a bolt's shank and head, a pin and its
+    // cap) within these (degrees, mm).
+    double coaxial_angle_deg = 6.0;
+    double coaxial_distance_mm = 2.0;
+};
+
+enum class FitKind : std::uint8_t { none, plane, sphere, cylinder, cone };
+const char* fit_kind_name(FitKind kind);
+
+// What one segment is, geometrically.
+struct SegmentFit {
+    FitKind kind = FitKind::none;
+    fit::Plane plane{};
+    fit::Sphere sphere{};
+    fit::Cylinder cylinder{};  // point at the middle of the inliers' extent
+    fit::Cone cone{};
+    double rms_mm = 0.0;
+    double inlier_ratio = 0.0;
+    int full_points = 0;  // full-resolution inliers
+    // Planes: the inliers' bounding rectangle in the plane, centre and axes
+    // (e1 along the longer side), and whether it is disc-like.
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    Eigen::Vector3d e1 = Eigen::Vector3d::UnitX();
+    Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();
+    double length1 = 0.0;
+    double length2 = 0.0;
+    // 1 for a filled rectangle, 0.75 for a disc or an ellipse.
+    double rectangularity = 0.0;
+    int detection = -1;  // the detection it was used for
+};
+
+struct Detection {
+    int part = -1;  // index into the library's parts
+    PartPrimitive type = PartPrimitive::box;
+    Eigen::Isometry3d T_base_part = Eigen::Isometry3d::Identity();
+    PartShape dims{};  // measured where measured, nominal elsewhere
+    double residual_mm = 0.0;
+    double score = 0.0;  // 0..1
+    // The pose is fixed in every direction the part's symmetry leaves
+    // (false: e.g. a cylinder of which neither end is seen, so where along
+    // its axis it lies is a guess).
+    bool complete = false;
+    int segment = -1;  // the main segment
+    int points = 0;    // sampled points of its segments
+    float top_z = 0.0f;
+};
+
+struct FindTimings {
+    double sample_ms = 0.0;
+    double bin_ms = 0.0;
+    double normals_ms = 0.0;
+    double segment_ms = 0.0;
+    double fit_ms = 0.0;
+    double match_ms = 0.0;
+};
+
+class PartFinder {
+public:
+    PartFinder(int camera_width, int camera_height, const PartLibrary& library, const PartFinderParams& params = {});
+
+    // `camera_cloud` in the camera frame; `white` empty or one value per
+    // camera pixel. `only_part` (an index into the library, -1 for all)
+    // restricts the matching to one part model (protocol PART).
+    void find(const cloud::OrganisedCloud& camera_cloud, std::span<const float> white,
+              const Eigen::Isometry3d& T_base_camera, const cloud::BinGeometry& bin_prior, int only_part = -1);
+
+    std::span<const Detection> detections() const { return {detections_.data(), detection_count_}; }
+    std::span<const cloud::Segment> segments() const { return segments_; }
+    std::span<const SegmentFit> segment_fits() const { return {fits_.data(), segments_.size()}; }
+    const cloud::BinModel& bin() const { return bin_; }
+    int unknown_objects() const { return unknown_objects_; }
+    const FindTimings& timings() const { return timings_; }
+    // The sampled base-frame cloud, its normals, roles and segment labels.
+    const cloud::OrganisedCloud& working_cloud() const { return work_; }
+    std::span<const cloud::SurfaceNormal> normals() const { return normals_; }
+    std::span<const cloud::BinRole> roles() const { return roles_; }
+    std::span<const std::int32_t> labels() const { return segmenter_.labels(); }
+    const PartFinderParams& params() const { return params_; }
+    const PartLibrary& library() const { return library_; }
+
+private:
+    void gather(const cloud::Segment& segment, const cloud::OrganisedCloud& camera_cloud,
+                const Eigen::Isometry3d& T_base_camera);
+    SegmentFit fit_segment(const cloud::Segment& segment, std::uint64_t seed);
+    void match(int only_part);
+    void add_detection(const Detection& detection);
+
+    const PartLibrary& library_;
+    PartFinderParams params_;
+    int camera_width_;
+    int camera_height_;
+    cloud::OrganisedCloud work_;
+    std::vector<cloud::SurfaceNormal> normals_;
+    std::vector<cloud::BinRole> roles_;
+    std::vector<std::uint8_t> mask_;
+    std::vector<float> white_;
+    cloud::Segmenter segmenter_;
+    std::span<const cloud::Segment> segments_;
+    cloud::BinModel bin_;
+    // One segment's points: sampled with normals, and full resolution.
+    std::vector<Eigen::Vector3f> sampled_points_;
+    std::vector<Eigen::Vector3f> sampled_normals_;
+    std::vector<Eigen::Vector3f> full_points_;
+    std::vector<std::uint8_t> flags_;
+    std::vector<std::uint8_t> full_flags_;
+    std::vector<std::uint32_t> refine_indices_;
+    std::vector<std::uint32_t> full_indices_;
+    std::vector<double> extent_scratch_;
+    fit::Fitter fitter_;
+    fit::Refiner refiner_;
+    std::vector<SegmentFit> fits_;
+    std::vector<Detection> detections_;
+    std::size_t detection_count_ = 0;
+    int unknown_objects_ = 0;
+    // Radius and angle ranges the library's parts can produce.
+    double min_radius_ = 0.0;
+    double max_radius_ = 0.0;
+    double cone_min_deg_ = 90.0;
+    double cone_max_deg_ = 0.0;
+    bool want_sphere_ = false;
+    bool want_cylinder_ = false;
+    bool want_cone_ = false;
+    FindTimings timings_;
+};
+
+}  // namespace binlight::pick
