@@ -26,10 +26,13 @@
 #include "cloud/bin_model.hpp"
 #include "drivers/sim/random.hpp"
 #include "drivers/sim/sim_scan.hpp"
+#include "drivers/sim/solid.hpp"
 #include "drivers/sim/world.hpp"
+#include "pick/collision.hpp"
 #include "pick/gripper_model.hpp"
 #include "pick/part_finder.hpp"
 #include "pick/part_model.hpp"
+#include "pick/pick_planner.hpp"
 
 namespace {
 
@@ -52,6 +55,14 @@ struct Errors {
     double worst() const { return values.empty() ? std::nan("") : *std::max_element(values.begin(), values.end()); }
 };
 
+struct PickStats {
+    int offered = 0;
+    int good = 0;
+    std::map<std::string, int> failures;
+    Errors tcp_error;   // suction: TCP from the true surface, mm
+    Errors tilt_error;  // suction: cup axis from the true inward normal, degrees
+};
+
 struct TypeStats {
     std::map<std::string, Errors> errors;  // error name -> values
     int visible = 0;                       // truth parts at least 60 % visible
@@ -60,6 +71,27 @@ struct TypeStats {
     int false_detections = 0;
     int incomplete = 0;
 };
+
+pick::PartShape part_shape_of(const sim::SolidShape& s) {
+    switch (s.type) {
+    case sim::SolidType::box:
+        return pick::PartShape::box(s.size.x(), s.size.y(), s.size.z());
+    case sim::SolidType::cylinder:
+        return pick::PartShape::cylinder(s.radius, s.length);
+    case sim::SolidType::sphere:
+        return pick::PartShape::sphere(s.radius);
+    case sim::SolidType::cone:
+        return pick::PartShape::cone(s.radius, s.length);
+    case sim::SolidType::shaft: {
+        std::vector<pick::ShaftSection> sections;
+        for (const sim::ShaftSection& section : s.sections) {
+            sections.push_back({section.radius, section.length});
+        }
+        return pick::PartShape::shaft(sections);
+    }
+    }
+    return {};
+}
 
 double axis_angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b, bool either_sign) {
     const double c = a.normalized().dot(b.normalized());
@@ -160,6 +192,9 @@ int main(int argc, char** argv) {
     std::vector<double> find_ms;
     std::map<std::string, std::vector<double>> stage_ms;
     std::unique_ptr<pick::PartFinder> finder;
+    std::unique_ptr<pick::PickPlanner> planner;
+    std::vector<double> plan_ms;
+    PickStats picks;
 
     for (int scene_index = 0; scene_index < scenes; ++scene_index) {
         sim::SceneConfig scene = sim::default_scene();
@@ -170,6 +205,7 @@ int main(int argc, char** argv) {
         const sim::SimScan scan = sim::scan_simulated(world, sim::precise_pattern_set());
         if (!finder) {
             finder = std::make_unique<pick::PartFinder>(scan.camera_cloud.width, scan.camera_cloud.height, library);
+            planner = std::make_unique<pick::PickPlanner>(library, grippers, finder->working_cloud().points.size());
         }
         cloud::BinGeometry prior;
         prior.T_base_bin.translation() = scene.bin.floor_centre;
@@ -190,6 +226,7 @@ int main(int argc, char** argv) {
         // Truth parts by template name; each matched at most once.
         const std::vector<sim::PlacedPart>& truth = world.parts();
         std::vector<bool> taken(truth.size(), false);
+        std::vector<int> truth_of(finder->detections().size(), -1);
         for (const pick::Detection& d : finder->detections()) {
             const pick::PartModel& part = library.parts[static_cast<std::size_t>(d.part)];
             TypeStats& s = stats[part.name];
@@ -227,6 +264,7 @@ int main(int argc, char** argv) {
                 continue;
             }
             taken[static_cast<std::size_t>(best)] = true;
+            truth_of[static_cast<std::size_t>(&d - finder->detections().data())] = best;
             const sim::PlacedPart& tp = truth[static_cast<std::size_t>(best)];
             const Eigen::Vector3d t_origin = tp.T_base_part.translation();
             const Eigen::Matrix3d t_rotation = tp.T_base_part.linear();
@@ -289,6 +327,85 @@ int main(int argc, char** argv) {
                 print_segments_of(*finder, world, truth[k].id);
             }
         }
+        // Picks, against the truth: on the part the detection matched,
+        // the tool where the gripper holds it, and nothing the truth has in
+        // the way.
+        const auto plan_start = std::chrono::steady_clock::now();
+        planner->plan(*finder);
+        plan_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - plan_start).count());
+        std::vector<pick::DetectedPart> truth_parts;
+        for (const sim::PlacedPart& tp : truth) {
+            truth_parts.push_back({part_shape_of(tp.shape), tp.T_base_part});
+        }
+        pick::BinGeometry true_bin;
+        true_bin.T_base_bin.translation() = scene.bin.floor_centre;
+        true_bin.inner_size_x_mm = scene.bin.inner_x;
+        true_bin.inner_size_y_mm = scene.bin.inner_y;
+        true_bin.wall_height_mm = scene.bin.wall_height;
+        const pick::BinPlanes true_planes = pick::bin_planes(true_bin);
+        for (const pick::PickCandidate& c : planner->picks()) {
+            ++picks.offered;
+            const int matched = truth_of[static_cast<std::size_t>(c.detection)];
+            const pick::Detection& d = finder->detections()[static_cast<std::size_t>(c.detection)];
+            const pick::PartModel& part = library.parts[static_cast<std::size_t>(d.part)];
+            const pick::GraspModel& grasp = part.grasps[static_cast<std::size_t>(c.grasp)];
+            const pick::GripperModel& gripper = grippers.grippers[grasp.gripper_index];
+            std::string failure;
+            if (matched < 0) {
+                failure = "no such part";
+            } else {
+                const sim::PlacedPart& tp = truth[static_cast<std::size_t>(matched)];
+                const Eigen::Isometry3d T_part_base = tp.T_base_part.inverse();
+                const Eigen::Vector3d tcp = T_part_base * c.T_base_tool.translation();
+                const Eigen::Vector3d approach = T_part_base.linear() * c.T_base_tool.linear().col(2);
+                const double distance = sim::signed_distance(tp.shape, tcp);
+                if (grasp.kind == pick::GraspKind::suction) {
+                    // On the true surface, the cup along its inward normal.
+                    const double h = 0.01;
+                    Eigen::Vector3d gradient;
+                    for (int a = 0; a < 3; ++a) {
+                        const Eigen::Vector3d step = Eigen::Vector3d::Unit(a) * h;
+                        gradient[a] =
+                            sim::signed_distance(tp.shape, tcp + step) - sim::signed_distance(tp.shape, tcp - step);
+                    }
+                    const double tilt = axis_angle_deg(approach, -gradient, false);
+                    picks.tcp_error.add(std::abs(distance));
+                    picks.tilt_error.add(tilt);
+                    if (std::abs(distance) > gripper.position_tolerance_mm) {
+                        failure = "cup off the surface";
+                    } else if (tilt > gripper.angle_tolerance_deg) {
+                        failure = "cup tilted";
+                    }
+                } else if (distance > gripper.position_tolerance_mm) {
+                    failure = "fingers miss the part";
+                }
+                if (failure.empty()) {
+                    pick::GripperSolidParams solid_params;
+                    solid_params.approach_mm = grasp.approach_mm;
+                    solid_params.clearance_mm = 0.0;
+                    if (gripper.kind == pick::GripperKind::parallel) {
+                        solid_params.opening_mm = pick::approach_opening_mm(gripper, grasp.width_mm);
+                    }
+                    const pick::GripperSolids solids = pick::gripper_solids(gripper, c.T_base_tool, solid_params);
+                    if (pick::gripper_hits_bin(solids, true_planes) != pick::BinContact::none) {
+                        failure = "hits the bin";
+                    } else if (pick::first_colliding_part(solids, truth_parts, static_cast<std::size_t>(matched))) {
+                        failure = "hits another part";
+                    }
+                }
+            }
+            if (failure.empty()) {
+                ++picks.good;
+            } else if (verbose) {
+                const Eigen::Vector3d p = c.T_base_tool.translation();
+                std::fprintf(stderr, "seed %llu: bad pick of %s (%s) at (%.1f, %.1f, %.1f): %s\n",
+                             static_cast<unsigned long long>(scene.seed), part.name.c_str(), grasp.name.c_str(), p.x(),
+                             p.y(), p.z(), failure.c_str());
+            }
+            ++picks.failures[failure.empty() ? "good" : failure];
+        }
+
         if (!json) {
             std::fprintf(stderr, "scene %d/%d (seed %llu, %zu parts): %zu detections, %d unknown, %.1f ms\n",
                          scene_index + 1, scenes, static_cast<unsigned long long>(scene.seed), truth.size(),
@@ -326,6 +443,15 @@ int main(int argc, char** argv) {
         detections += s.detections;
         false_detections += s.false_detections;
     }
+    Errors plan_time;
+    plan_time.values = plan_ms;
+    out["plan_ms"] = {{"median", plan_time.median()}, {"worst", plan_time.worst()}};
+    out["picks"] = {{"offered", picks.offered},
+                    {"good", picks.good},
+                    {"good_rate", picks.offered > 0 ? static_cast<double>(picks.good) / picks.offered : 0.0},
+                    {"failures", picks.failures},
+                    {"suction_tcp_mm", {{"median", picks.tcp_error.median()}, {"worst", picks.tcp_error.worst()}}},
+                    {"suction_tilt_deg", {{"median", picks.tilt_error.median()}, {"worst", picks.tilt_error.worst()}}}};
     out["detection_rate"] = visible > 0 ? static_cast<double>(detected) / visible : 0.0;
     out["false_detection_rate"] = detections > 0 ? static_cast<double>(false_detections) / detections : 0.0;
     if (json) {
@@ -346,6 +472,14 @@ int main(int argc, char** argv) {
             std::printf("    %-18s median %8.4f  worst %8.4f  (n %zu)\n", error.c_str(), values.median(),
                         values.worst(), values.values.size());
         }
+    }
+    std::printf(
+        "picks: %d offered, %d good (%.2f%%); planner %.2f ms median; suction TCP off the surface median %.3f "
+        "worst %.3f mm, tilt median %.2f worst %.2f deg\n",
+        picks.offered, picks.good, 100.0 * picks.good / std::max(1, picks.offered), plan_time.median(),
+        picks.tcp_error.median(), picks.tcp_error.worst(), picks.tilt_error.median(), picks.tilt_error.worst());
+    for (const auto& [failure, count] : picks.failures) {
+        std::printf("    %-22s %d\n", failure.c_str(), count);
     }
     std::printf("all: detected %.2f%%, false detections %.2f%%\n", 100.0 * out["detection_rate"].get<double>(),
                 100.0 * out["false_detection_rate"].get<double>());
