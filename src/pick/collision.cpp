@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace binlight::pick {
 
@@ -360,9 +361,29 @@ GripperSolids gripper_solids(const GripperModel& gripper, const geom::Pose& T_ba
         add_solid(out, SolidKind::box, T_base_tool, 0.0, {finger_top - p.palm_size_mm.z(), finger_top},
                   0.5 * p.palm_size_mm.x(), 0.5 * p.palm_size_mm.y(), back, c);
     }
+    const Eigen::Matrix3d R_tool_base = T_base_tool.linear().transpose();
+    out.R_tool_base = R_tool_base.cast<float>();
+    out.t_tool_base = (-R_tool_base * T_base_tool.translation()).cast<float>();
+    Eigen::Vector3d box_min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d box_max = -box_min;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     for (std::size_t i = 0; i < out.count; ++i) {
-        centre += out.solids[i].T_base_solid.translation();
+        const GripperSolid& solid = out.solids[i];
+        centre += solid.T_base_solid.translation();
+        // Each solid's own box, turned into the tool frame: its half-width
+        // along each tool axis is |R| h.
+        const Eigen::Matrix3d R_tool_solid = R_tool_base * solid.T_base_solid.linear();
+        const Eigen::Vector3d c_tool = R_tool_base * (solid.T_base_solid.translation() - T_base_tool.translation());
+        const Eigen::Vector3d reach = R_tool_solid.cwiseAbs() * solid.half_extents;
+        box_min = box_min.cwiseMin(c_tool - reach);
+        box_max = box_max.cwiseMax(c_tool + reach);
+    }
+    if (out.count > 0) {
+        // Float rounding of the per-point transform must not reject a point
+        // the exact test keeps.
+        constexpr double kSlackMm = 1e-3;
+        out.tool_box_min = (box_min.array() - kSlackMm).matrix().cast<float>();
+        out.tool_box_max = (box_max.array() + kSlackMm).matrix().cast<float>();
     }
     out.bound_centre = out.count > 0 ? Eigen::Vector3d(centre / static_cast<double>(out.count)) : centre;
     for (std::size_t i = 0; i < out.count; ++i) {
@@ -384,13 +405,10 @@ ContactIgnore contact_ignore(const GripperModel& gripper, const GripperSolidPara
 
 std::size_t count_points_in_gripper(const GripperSolids& solids, std::span<const cloud::Point3f> points,
                                     const ContactIgnore& ignore) {
-    const Eigen::Matrix3d R_tool_base = solids.T_base_tool.linear().transpose();
-    const Eigen::Matrix3f R_tool = R_tool_base.cast<float>();
-    const Eigen::Vector3f t_tool = (-R_tool_base * solids.T_base_tool.translation()).cast<float>();
     const auto ignore_radius_sq = static_cast<float>(ignore.radius_mm * ignore.radius_mm);
     const auto ignore_from = static_cast<float>(-ignore.margin_mm);
-    const Eigen::Vector3f bound_centre = solids.bound_centre.cast<float>();
-    const auto bound_sq = static_cast<float>(solids.bound_radius * solids.bound_radius);
+    const Eigen::Matrix3f& R_tool = solids.R_tool_base;
+    const Eigen::Vector3f& t_tool = solids.t_tool_base;
     std::size_t count = 0;
     for (std::size_t i = 0; i < points.size(); ++i) {
         const cloud::Point3f& point = points[i];
@@ -398,14 +416,12 @@ std::size_t count_points_in_gripper(const GripperSolids& solids, std::span<const
             continue;
         }
         const Eigen::Vector3f p(point.x, point.y, point.z);
-        if ((p - bound_centre).squaredNorm() > bound_sq) {
+        const Eigen::Vector3f q = R_tool * p + t_tool;
+        if ((q.array() < solids.tool_box_min.array()).any() || (q.array() > solids.tool_box_max.array()).any()) {
             continue;
         }
-        if (ignore_radius_sq > 0.0f) {
-            const Eigen::Vector3f q = R_tool * p + t_tool;
-            if (q.z() > ignore_from && q.x() * q.x() + q.y() * q.y() <= ignore_radius_sq) {
-                continue;
-            }
+        if (ignore_radius_sq > 0.0f && q.z() > ignore_from && q.x() * q.x() + q.y() * q.y() <= ignore_radius_sq) {
+            continue;
         }
         for (std::size_t s = 0; s < solids.count; ++s) {
             if (inside(solids.solids[s], p)) {

@@ -70,9 +70,16 @@ struct GripperSolids {
     std::array<GripperSolid, kMaxGripperSolids> solids{};
     std::size_t count = 0;
     geom::Pose T_base_tool = geom::Pose::Identity();
-    // A sphere holding every solid, to reject far points and parts early.
+    // A sphere holding every solid, to reject far parts early.
     Eigen::Vector3d bound_centre = Eigen::Vector3d::Zero();
     double bound_radius = 0.0;
+    // The box holding every solid in the tool frame, to reject far points
+    // early: the gripper is a column along tool z, far slimmer than its
+    // bounding sphere. p_tool = R_tool_base * p + t_tool_base.
+    Eigen::Matrix3f R_tool_base = Eigen::Matrix3f::Identity();
+    Eigen::Vector3f t_tool_base = Eigen::Vector3f::Zero();
+    Eigen::Vector3f tool_box_min = Eigen::Vector3f::Zero();
+    Eigen::Vector3f tool_box_max = Eigen::Vector3f::Zero();
 };
 
 GripperSolids gripper_solids(const GripperModel& gripper, const geom::Pose& T_base_tool,

@@ -361,7 +361,7 @@ TEST(PartCheck, AgreesWithBruteForceSeparatingDirections) {
         one.solids[0] = solids.solids[which];
         one.count = 1;
         one.bound_centre = one.solids[0].T_base_solid.translation();
-        one.bound_radius = 1e6;
+        one.bound_radius = 1e6;  // the prefilter is not under test here
         const GripperSolid& g = one.solids[0];
         const sim::SolidShape solid =
             g.kind == SolidKind::box
