@@ -13,6 +13,12 @@ target_link_libraries(cloud_bench PRIVATE binlight_cloud binlight_sim benchmark:
 add_test(NAME cloud_bench COMMAND cloud_bench --benchmark_min_time=0.2)
 set_tests_properties(cloud_bench PROPERTIES LABELS bench)
 
+add_executable(pick_bench bench/pick_bench.cpp)
+target_compile_definitions(pick_bench PRIVATE BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(pick_bench PRIVATE binlight_pick binlight_sim benchmark::benchmark)
+add_test(NAME pick_bench COMMAND pick_bench --benchmark_min_time=0.2)
+set_tests_properties(pick_bench PROPERTIES LABELS bench)
+
 add_executable(binlight-decode-bench bench/decode_bench.cpp)
 target_link_libraries(binlight-decode-bench PRIVATE binlight_capture binlight_light CLI11::CLI11
                       nlohmann_json::nlohmann_json opencv_core opencv_structured_light)

@@ -20,12 +20,6 @@ struct PlaneFit {
     int count = 0;
 };
 
-// A point and its normal in the prior bin frame, or nothing.
-struct BinPoint {
-    Eigen::Vector3d q;
-    Eigen::Vector3d m;
-};
-
 class PriorFrame {
 public:
     explicit PriorFrame(const BinGeometry& prior)
@@ -66,7 +60,7 @@ int first_supported_bin(const std::array<int, kMaxBins>& histogram, int bins, in
 }  // namespace
 
 BinModel find_bin(const OrganisedCloud& cloud, std::span<const SurfaceNormal> normals, const BinGeometry& prior,
-                  const BinSearchParams& params) {
+                  const BinSearchParams& params, std::span<BinPoint> scratch) {
     if (normals.size() != cloud.points.size()) {
         throw std::invalid_argument("find_bin: " + std::to_string(normals.size()) + " normals for " +
                                     std::to_string(cloud.points.size()) + " points");
@@ -79,17 +73,20 @@ BinModel find_bin(const OrganisedCloud& cloud, std::span<const SurfaceNormal> no
     const auto bin_of = [&](double offset) {
         return static_cast<int>(std::floor((offset + params.search_mm) / kBinStepMm));
     };
-    const std::size_t n = cloud.points.size();
+    // Every point with a normal, once, in the prior's frame.
+    std::size_t with_normal = 0;
+    for (std::size_t i = 0; i < cloud.points.size() && with_normal < scratch.size(); ++i) {
+        with_normal += frame.get(cloud.points[i], normals[i], scratch[with_normal]) ? 1 : 0;
+    }
+    const std::span<const BinPoint> samples = scratch.first(with_normal);
     // A least-squares plane through the candidates near a plane, in two
     // passes over the cloud (centroid, then scatter), so nothing is stored.
     const auto refine = [&](auto&& is_candidate, auto&& distance) {
         Eigen::Vector3d sum = Eigen::Vector3d::Zero();
         Eigen::Matrix3d products = Eigen::Matrix3d::Zero();
         int count = 0;
-        BinPoint bp;
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!frame.get(cloud.points[i], normals[i], bp) || !is_candidate(bp) ||
-                std::abs(distance(bp.q)) > params.inlier_mm) {
+        for (const BinPoint& bp : samples) {
+            if (!is_candidate(bp) || std::abs(distance(bp.q)) > params.inlier_mm) {
                 continue;
             }
             sum += bp.q;
@@ -101,10 +98,8 @@ BinModel find_bin(const OrganisedCloud& cloud, std::span<const SurfaceNormal> no
             return fit;
         }
         fit.centroid = sum / count;
-        BinPoint again;
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!frame.get(cloud.points[i], normals[i], again) || !is_candidate(again) ||
-                std::abs(distance(again.q)) > params.inlier_mm) {
+        for (const BinPoint& again : samples) {
+            if (!is_candidate(again) || std::abs(distance(again.q)) > params.inlier_mm) {
                 continue;
             }
             const Eigen::Vector3d d = again.q - fit.centroid;
@@ -124,9 +119,8 @@ BinModel find_bin(const OrganisedCloud& cloud, std::span<const SurfaceNormal> no
     const auto floor_candidate = [&](const BinPoint& bp) {
         return std::abs(bp.q.x()) < floor_x && std::abs(bp.q.y()) < floor_y && bp.m.z() > cos_limit;
     };
-    BinPoint bp;
-    for (std::size_t i = 0; i < n; ++i) {
-        if (frame.get(cloud.points[i], normals[i], bp) && floor_candidate(bp)) {
+    for (const BinPoint& bp : samples) {
+        if (floor_candidate(bp)) {
             const int b = bin_of(bp.q.z());
             if (b >= 0 && b < bins) {
                 ++histogram[b];
@@ -177,8 +171,8 @@ BinModel find_bin(const OrganisedCloud& cloud, std::span<const SurfaceNormal> no
             return p.m.dot(inward) > cos_limit && over_floor > 5.0 && over_floor < prior.wall_height - 2.0;
         };
         histogram.fill(0);
-        for (std::size_t i = 0; i < n; ++i) {
-            if (frame.get(cloud.points[i], normals[i], bp) && wall_candidate(bp)) {
+        for (const BinPoint& bp : samples) {
+            if (wall_candidate(bp)) {
                 const int b = bin_of(sign * bp.q[axis] - expected);
                 if (b >= 0 && b < bins) {
                     ++histogram[b];

@@ -52,10 +52,18 @@ struct BinModel {
     double floor_rms_mm = 0.0;
 };
 
-// Finds the bin in a base-frame cloud with normals (one per point). Never
-// fails: what is not found keeps `prior`'s value. Allocates nothing.
+// A point with a normal, both in the prior bin frame.
+struct BinPoint {
+    Eigen::Vector3d q;
+    Eigen::Vector3d m;
+};
+
+// Finds the bin in a base-frame cloud with normals (one per point), looking
+// at the points that have a normal (at most scratch.size() of them; the
+// caller can compute normals on a sparse lattice for speed). Never fails:
+// what is not found keeps `prior`'s value. Allocates nothing.
 BinModel find_bin(const OrganisedCloud& cloud, std::span<const SurfaceNormal> normals, const BinGeometry& prior,
-                  const BinSearchParams& params);
+                  const BinSearchParams& params, std::span<BinPoint> scratch);
 
 // What a point of the cloud is, relative to the bin.
 enum class BinRole : std::uint8_t { none = 0, floor = 1, wall = 2, content = 3, outside = 4 };

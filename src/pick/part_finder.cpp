@@ -94,6 +94,7 @@ PartFinder::PartFinder(int camera_width, int camera_height, const PartLibrary& l
       roles_(work_.points.size()),
       mask_(work_.points.size()),
       white_(work_.points.size()),
+      bin_scratch_(work_.points.size()),
       segmenter_(work_.width, work_.height, params.max_segments),
       fitter_(static_cast<std::size_t>(params.max_segment_points)),
       fits_(static_cast<std::size_t>(params.max_segments)),
@@ -782,8 +783,10 @@ void PartFinder::find(const cloud::OrganisedCloud& camera_cloud, std::span<const
                 row % params_.bin_lattice == 0 && col % params_.bin_lattice == 0 ? 1 : 0;
         }
     }
-    cloud::estimate_normals(work_, normal_params, normals_, mask_);
-    bin_ = cloud::find_bin(work_, normals_, bin_prior, params_.bin_search);
+    cloud::NormalParams bin_normal_params = normal_params;
+    bin_normal_params.max_distance_mm = params_.bin_normal_distance_mm;
+    cloud::estimate_normals(work_, bin_normal_params, normals_, mask_);
+    bin_ = cloud::find_bin(work_, normals_, bin_prior, params_.bin_search, bin_scratch_);
     cloud::classify_bin_points(work_, bin_.geometry, params_.content, roles_);
     timings_.bin_ms = ms_since(start);
 

@@ -40,7 +40,10 @@ namespace binlight::pick {
 struct PartFinderParams {
     int stride = 3;
     cloud::NormalParams normals{};
-    int bin_lattice = 2;  // the bin is searched on every bin_lattice-th sampled point
+    int bin_lattice = 3;  // the bin is searched on every bin_lattice-th sampled point
+    // Normals for the bin search reach further: the walls are seen at a
+    // grazing angle, their neighbouring samples several mm apart in depth.
+    float bin_normal_distance_mm = 10.0f;
     cloud::BinSearchParams bin_search{};
     cloud::ContentParams content{};
     cloud::SegmentationParams segmentation{};
@@ -49,9 +52,12 @@ struct PartFinderParams {
     // Segments larger than this (sampled points) are not fitted.
     int max_segment_points = 20000;
     // RANSAC on the sampled points with normals, refinement on at most
-    // max_refine_points full-resolution ones.
-    fit::RansacParams ransac{};
-    int max_refine_points = 4000;
+    // max_refine_points full-resolution ones. A segment is taken only when
+    // a model explains min_inlier_ratio of it, and a minimal sample of up to
+    // three points is then all inliers with probability 0.8^3 or more: 60
+    // draws miss such a model once in 10^6.
+    fit::RansacParams ransac{.max_iterations = 60};
+    int max_refine_points = 1200;
     // Edge cells this close to a segment (sampled cells) lend it their
     // points where those lie on its fitted shape.
     int completion_cells = 3;
@@ -161,6 +167,7 @@ private:
     std::vector<cloud::BinRole> roles_;
     std::vector<std::uint8_t> mask_;
     std::vector<float> white_;
+    std::vector<cloud::BinPoint> bin_scratch_;
     cloud::Segmenter segmenter_;
     std::span<const cloud::Segment> segments_;
     cloud::BinModel bin_;

@@ -30,7 +30,9 @@ struct Prepared {
     std::vector<std::uint16_t> part_id;  // truth, sampled like the cloud
 };
 
-Prepared prepare(const SimWorld& world) {
+// `normal_reach_mm`: how far a neighbour may be and still shape a normal;
+// the bin's walls, seen at a grazing angle, need more than the parts.
+Prepared prepare(const SimWorld& world, float normal_reach_mm = 4.0f) {
     const SimScan scan = scan_simulated(world, precise_pattern_set());
     const int width = cloud::sampled_extent(scan.camera_cloud.width, kStride);
     const int height = cloud::sampled_extent(scan.camera_cloud.height, kStride);
@@ -40,6 +42,7 @@ Prepared prepare(const SimWorld& world) {
     p.normals.resize(p.base.points.size());
     cloud::NormalParams normal_params;
     normal_params.viewpoint = world.rig().T_base_camera.translation().cast<float>();
+    normal_params.max_distance_mm = normal_reach_mm;
     cloud::estimate_normals(p.base, normal_params, p.normals);
     p.white.resize(p.base.points.size());
     p.part_id.resize(p.base.points.size());
@@ -55,6 +58,12 @@ Prepared prepare(const SimWorld& world) {
     return p;
 }
 
+std::span<cloud::BinPoint> bin_scratch(const Prepared& p) {
+    static std::vector<cloud::BinPoint> scratch;
+    scratch.resize(p.base.points.size());
+    return scratch;
+}
+
 cloud::BinGeometry prior_of(const SceneConfig& scene) {
     cloud::BinGeometry bin;
     bin.T_base_bin.translation() = scene.bin.floor_centre;
@@ -68,11 +77,11 @@ TEST(BinModelSimulated, FindsAShiftedBinFromTheData) {
     SceneConfig scene = default_scene();
     scene.seed = 11;
     const SimWorld world(scene);
-    const Prepared p = prepare(world);
+    const Prepared p = prepare(world, 10.0f);
     // The config believes the bin 12 mm off in x, 7 mm in y, 4 mm too low.
     cloud::BinGeometry prior = prior_of(scene);
     prior.T_base_bin.translation() += Eigen::Vector3d(12.0, -7.0, -4.0);
-    const cloud::BinModel model = cloud::find_bin(p.base, p.normals, prior, {});
+    const cloud::BinModel model = cloud::find_bin(p.base, p.normals, prior, {}, bin_scratch(p));
     const Eigen::Vector3d found = model.geometry.T_base_bin.translation();
     std::printf(
         "floor %s (%d points, rms %.3f mm), walls seen %d %d %d %d; origin (%.2f, %.2f, %.2f), inner %.2f x "
@@ -101,7 +110,7 @@ TEST(SegmentationSimulated, SegmentsLieOnOnePartAndCoverTheVisibleParts) {
         scene.seed = 7;
         const SimWorld world(scene);
         const Prepared p = prepare(world);
-        const cloud::BinModel bin = cloud::find_bin(p.base, p.normals, prior_of(scene), {});
+        const cloud::BinModel bin = cloud::find_bin(p.base, p.normals, prior_of(scene), {}, bin_scratch(p));
         std::vector<cloud::BinRole> roles(p.base.points.size());
         cloud::classify_bin_points(p.base, bin.geometry, {}, roles);
         cloud::Segmenter segmenter(p.base.width, p.base.height, 256);
