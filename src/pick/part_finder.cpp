@@ -23,6 +23,11 @@ constexpr double kExtentTrim = 0.005;
 // disc below; a face partly hidden still shows this share of each side.
 constexpr double kMinRectangularity = 0.9;
 constexpr double kMinPartialFace = 0.6;
+constexpr double kConeAngleSlack = 3.0 * M_PI / 180.0;
+// A face's or disc's sides, measured from its points, may differ from the
+// model's by this many tolerances: its rim is where the edge marking and
+// the mixed pixels of a depth edge meet.
+constexpr double kFaceSlack = 3.0;
 
 double ms_since(Clock::time_point& start) {
     const Clock::time_point now = Clock::now();
@@ -98,6 +103,9 @@ PartFinder::PartFinder(int camera_width, int camera_height, const PartLibrary& l
       segmenter_(work_.width, work_.height, params.max_segments),
       fitter_(static_cast<std::size_t>(params.max_segment_points)),
       fits_(static_cast<std::size_t>(params.max_segments)),
+      segment_detection_(static_cast<std::size_t>(params.max_segments)),
+      segment_mismatch_(static_cast<std::size_t>(params.max_segments)),
+      segment_found_(static_cast<std::size_t>(params.max_segments)),
       detections_(static_cast<std::size_t>(params.max_detections)) {
     if (params.stride < 1 || params.bin_lattice < 1 || params.max_segment_points < 10 ||
         params.max_refine_points < 10 || params.max_detections < 1) {
@@ -492,10 +500,21 @@ void PartFinder::add_detection(const Detection& detection) {
     // side and cap) gives several detections; the better one stays.
     const PartModel& part = library_.parts[static_cast<std::size_t>(detection.part)];
     const double near = std::max(4.0, 0.35 * part.shape.bounding_radius());
+    const bool axial = part.shape.primitive == PartPrimitive::cylinder || part.shape.primitive == PartPrimitive::shaft;
+    const double cos_coaxial = std::cos(params_.coaxial_angle_deg * M_PI / 180.0);
     for (std::size_t k = 0; k < detection_count_; ++k) {
         Detection& other = detections_[k];
-        if (other.part != detection.part ||
-            (other.T_base_part.translation() - detection.T_base_part.translation()).norm() > near) {
+        if (other.part != detection.part) {
+            continue;
+        }
+        const Eigen::Vector3d offset = detection.T_base_part.translation() - other.T_base_part.translation();
+        const Eigen::Vector3d axis = other.T_base_part.linear().col(2);
+        // Two pieces of one cylinder (something lies across it) share its
+        // axis and lie within its length.
+        const bool same_axis = axial && std::abs(axis.dot(detection.T_base_part.linear().col(2))) >= cos_coaxial &&
+                               (offset - axis * axis.dot(offset)).norm() <= params_.coaxial_distance_mm &&
+                               std::abs(axis.dot(offset)) <= part.shape.length;
+        if (offset.norm() > near && !same_axis) {
             continue;
         }
         const bool replace = (detection.complete && !other.complete) ||
@@ -516,6 +535,7 @@ void PartFinder::match(int only_part) {
     const auto score_of = [](const SegmentFit& f, bool complete) {
         return std::clamp(f.inlier_ratio, 0.0, 1.0) * std::exp(-f.rms_mm / 0.3) * (complete ? 1.0 : 0.5);
     };
+    std::fill(segment_found_.begin(), segment_found_.end(), 0);
     for (std::size_t p = 0; p < library_.parts.size(); ++p) {
         if (only_part >= 0 && static_cast<int>(p) != only_part) {
             continue;
@@ -534,11 +554,13 @@ void PartFinder::match(int only_part) {
             d.top_z = segments_[s].highest_z;
             d.residual_mm = f.rms_mm;
             bool found = false;
+            double mismatch = 0.0;  // how far the measured dimensions are from the model's, mm
             if (shape.primitive == PartPrimitive::sphere && f.kind == FitKind::sphere &&
                 part.dimension_matches(shape.radius, f.sphere.radius)) {
                 d.T_base_part = pose_of(Eigen::Matrix3d::Identity(), f.sphere.centre);
                 d.dims.radius = f.sphere.radius;
                 d.complete = true;
+                mismatch = std::abs(f.sphere.radius - shape.radius);
                 found = true;
             } else if (shape.primitive == PartPrimitive::cylinder && f.kind == FitKind::cylinder &&
                        part.dimension_matches(shape.radius, f.cylinder.radius) &&
@@ -565,12 +587,18 @@ void PartFinder::match(int only_part) {
                 if (d.complete && f.cylinder.length >= shape.length - 2.0 * tol) {
                     d.dims.length = f.cylinder.length;
                 }
+                mismatch = std::abs(f.cylinder.radius - shape.radius);
                 found = true;
             } else if (shape.primitive == PartPrimitive::cone && f.kind == FitKind::cone) {
                 const double nominal = std::atan2(shape.radius, shape.length);
-                const double slack = std::atan2(tol, shape.length);
-                if (std::abs(f.cone.half_angle_rad - nominal) <= slack &&
-                    f.cone.far_mm <= std::hypot(shape.radius, shape.length) + 2.0 * tol) {
+                // The half-angle of a small, partly seen cone is uncertain
+                // by a few degrees; the model limits allow as much.
+                const double slack = std::atan2(tol, shape.length) + kConeAngleSlack;
+                const double slant = std::hypot(shape.radius, shape.length);
+                // Seen over at least half its slant, within it.
+                if (std::abs(f.cone.half_angle_rad - nominal) <= slack && f.cone.far_mm <= slant + 2.0 * tol &&
+                    f.cone.near_mm >= -2.0 * tol && f.cone.far_mm - f.cone.near_mm >= 0.5 * slant) {
+                    mismatch = std::abs(f.cone.half_angle_rad - nominal) * shape.length;
                     const Eigen::Vector3d z = -f.cone.axis;
                     d.T_base_part = pose_of(frame_with(2, z, 0, Eigen::Vector3d::UnitX()),
                                             f.cone.apex + f.cone.axis * (0.5 * shape.length));
@@ -594,6 +622,8 @@ void PartFinder::match(int only_part) {
                 if (section_of(f.cylinder.radius) < 0) {
                     continue;
                 }
+                mismatch = std::abs(f.cylinder.radius -
+                                    sections[static_cast<std::size_t>(section_of(f.cylinder.radius))].radius);
                 // For each direction of part z along the axis: the origin's
                 // admissible interval along the axis, from every coaxial
                 // section seen.
@@ -601,6 +631,7 @@ void PartFinder::match(int only_part) {
                 double best_origin = 0.0;
                 int best_flip = 0;
                 bool consistent_any = false;
+                bool ambiguous = false;  // both directions fit what is seen
                 for (const int flip : {1, -1}) {
                     double lo = -std::numeric_limits<double>::infinity();
                     double hi = std::numeric_limits<double>::infinity();
@@ -636,11 +667,14 @@ void PartFinder::match(int only_part) {
                         hi = std::min(hi, o_hi + tol);
                         consistent = lo <= hi;
                     }
-                    if (consistent && hi - lo < best_width) {
-                        best_width = hi - lo;
-                        best_origin = 0.5 * (lo + hi);
-                        best_flip = flip;
+                    if (consistent) {
+                        ambiguous = consistent_any;
                         consistent_any = true;
+                        if (hi - lo < best_width) {
+                            best_width = hi - lo;
+                            best_origin = 0.5 * (lo + hi);
+                            best_flip = flip;
+                        }
                     }
                 }
                 if (!consistent_any) {
@@ -649,7 +683,7 @@ void PartFinder::match(int only_part) {
                 d.T_base_part = pose_of(frame_with(2, axis * best_flip, 0, Eigen::Vector3d::UnitX()),
                                         f.cylinder.point + axis * best_origin);
                 // Fixed when the interval is narrow and only one direction fits.
-                d.complete = best_width <= 4.0 * tol + 1.0;
+                d.complete = !ambiguous && best_width <= 4.0 * tol + 1.0;
                 found = true;
             } else if (f.kind == FitKind::plane) {
                 const Eigen::Vector3d n = f.plane.normal;
@@ -664,7 +698,7 @@ void PartFinder::match(int only_part) {
                         const bool i_long = shape.size[i] >= shape.size[j];
                         const double a = i_long ? shape.size[i] : shape.size[j];
                         const double b = i_long ? shape.size[j] : shape.size[i];
-                        if (std::abs(f.length1 - a) > 2.0 * tol || std::abs(f.length2 - b) > 2.0 * tol) {
+                        if (std::abs(f.length1 - a) > kFaceSlack * tol || std::abs(f.length2 - b) > kFaceSlack * tol) {
                             continue;
                         }
                         d.T_base_part =
@@ -687,15 +721,18 @@ void PartFinder::match(int only_part) {
                         d.T_base_part =
                             pose_of(frame_with(k, n, i_long ? i : j, f.e1), f.centre - n * (0.5 * shape.size[k]));
                         d.complete = false;
+                        mismatch = std::abs(f.length1 - a) + std::abs(f.length2 - b);
                         found = true;
                     }
                 } else {
                     // An end disc of a solid of revolution: the origin lies
                     // half the length behind it, whichever end it is.
                     const auto disc = [&](double radius) {
-                        return f.rectangularity < kMinRectangularity &&
-                               part.dimension_matches(2.0 * radius, f.length1) &&
-                               part.dimension_matches(2.0 * radius, f.length2);
+                        // Eroded at its rim, a disc measures smaller, hardly larger.
+                        const auto fits = [&](double length) {
+                            return length >= 2.0 * radius - kFaceSlack * tol && length <= 2.0 * radius + tol;
+                        };
+                        return f.rectangularity < kMinRectangularity && fits(f.length1) && fits(f.length2);
                     };
                     double end_radius = 0.0;
                     double length = shape.length;
@@ -715,6 +752,7 @@ void PartFinder::match(int only_part) {
                         }
                     }
                     if (end_radius > 0.0 && disc(end_radius)) {
+                        mismatch = std::abs(f.length1 - 2.0 * end_radius) + std::abs(f.length2 - 2.0 * end_radius);
                         d.T_base_part =
                             pose_of(frame_with(2, z, 0, Eigen::Vector3d::UnitX()), f.centre - n * (0.5 * length));
                         // A shaft with ends of one radius leaves which end it is open.
@@ -729,8 +767,18 @@ void PartFinder::match(int only_part) {
                 continue;
             }
             d.score = score_of(f, d.complete);
-            f.detection = 1;
-            add_detection(d);
+            // One segment is one part: the model it matches best.
+            if (!segment_found_[s] || mismatch < segment_mismatch_[s]) {
+                segment_found_[s] = 1;
+                segment_mismatch_[s] = mismatch;
+                segment_detection_[s] = d;
+            }
+        }
+    }
+    for (std::size_t s = 0; s < segment_count; ++s) {
+        if (segment_found_[s]) {
+            fits_[s].detection = 1;
+            add_detection(segment_detection_[s]);
         }
     }
     // Unknown objects: sizeable segments that explain no detection and lie

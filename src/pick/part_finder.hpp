@@ -183,6 +183,10 @@ private:
     fit::Fitter fitter_;
     fit::Refiner refiner_;
     std::vector<SegmentFit> fits_;
+    // Per segment, the detection of the model it matches best.
+    std::vector<Detection> segment_detection_;
+    std::vector<double> segment_mismatch_;
+    std::vector<std::uint8_t> segment_found_;
     std::vector<Detection> detections_;
     std::size_t detection_count_ = 0;
     int unknown_objects_ = 0;
