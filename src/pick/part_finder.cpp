@@ -19,10 +19,13 @@ using Clock = std::chrono::steady_clock;
 // seen extent: a few missing pixels do not, another part lying across does.
 constexpr double kExtentGapMm = 2.0;
 constexpr double kExtentTrim = 0.005;
-// A face is a rectangle when its points spread like one (SegmentFit), a
-// disc below; a face partly hidden still shows this share of each side.
-constexpr double kMinRectangularity = 0.9;
-constexpr double kMinPartialFace = 0.6;
+constexpr double kFaceTrim = 0.01;
+constexpr double kRectangleSearchStep = 1.2 * M_PI / 180.0;
+// A face is a rectangle when its corners hold at least this share of a
+// filled rectangle's points (SegmentFit), a disc below; a face partly hidden still shows this share of each side.
+constexpr double kMinRectangularity = 0.5;
+constexpr double kMinPartialFace = 0.8;
+constexpr double kCompleteRectangularity = 0.8;
 constexpr double kConeAngleSlack = 3.0 * M_PI / 180.0;
 // A face's or disc's sides, measured from its points, may differ from the
 // model's by this many tolerances: its rim is where the edge marking and
@@ -186,19 +189,24 @@ void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedClo
             }
         }
     };
-    // The edge band left out of a segment: content cells with no segment
-    // within `reach` cells of it. Their points join the fit's
+    // The edge band left out of a segment: content cells within `reach`
+    // cells of it. Their points join the fit's
     // full-resolution points (if they lie on the fitted shape), so a face's
     // extent is not shrunk by the edge marking.
+    // An edge cell between two segments lends its points to neither: a
+    // neighbour lying flush (two plates side by side) would widen the face.
     const auto borders_segment = [&](int row, int col) {
+        bool own = false;
         for (int r = std::max(0, row - reach); r <= std::min(work_.height - 1, row + reach); ++r) {
             for (int c = std::max(0, col - reach); c <= std::min(work_.width - 1, col + reach); ++c) {
-                if (labels[static_cast<std::size_t>(r) * work_.width + c] == segment.label) {
-                    return true;
+                const std::int32_t label = labels[static_cast<std::size_t>(r) * work_.width + c];
+                if (label >= 0 && label != segment.label) {
+                    return false;
                 }
+                own = own || label == segment.label;
             }
         }
-        return false;
+        return own;
     };
     for (int row = std::max(0, segment.min_row - reach); row <= std::min(work_.height - 1, segment.max_row + reach);
          ++row) {
@@ -340,15 +348,46 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
                 scatter.noalias() += q * q.transpose();
             }
         }
-        const double angle = 0.5 * std::atan2(2.0 * scatter(0, 1), scatter(0, 0) - scatter(1, 1));
+        // The rectangle's orientation: the smallest trimmed bounding box
+        // near the principal directions. A face with a corner hidden turns
+        // its principal axes a few degrees off its edges, and a box along
+        // those is larger than the face.
+        const auto box_area = [&](double a) {
+            const Eigen::Vector3d e1 = std::cos(a) * u + std::sin(a) * v;
+            const Eigen::Vector3d e2 = out.plane.normal.cross(e1);
+            double l1 = std::numeric_limits<double>::infinity();
+            double h1 = -l1;
+            double l2 = l1;
+            double h2 = -l1;
+            // On the segment's samples: the orientation needs no more.
+            for (const Eigen::Vector3f& p : points) {
+                const Eigen::Vector3d d = fit::to_double(p) - mean;
+                l1 = std::min(l1, d.dot(e1));
+                h1 = std::max(h1, d.dot(e1));
+                l2 = std::min(l2, d.dot(e2));
+                h2 = std::max(h2, d.dot(e2));
+            }
+            return (h1 - l1) * (h2 - l2);
+        };
+        double angle = 0.5 * std::atan2(2.0 * scatter(0, 1), scatter(0, 0) - scatter(1, 1));
+        for (const double step : {kRectangleSearchStep, 0.1 * kRectangleSearchStep}) {
+            double best_angle = angle;
+            double best_area = box_area(angle);
+            for (int k = -10; k <= 10; ++k) {
+                const double area = box_area(angle + k * step);
+                if (area < best_area) {
+                    best_area = area;
+                    best_angle = angle + k * step;
+                }
+            }
+            angle = best_angle;
+        }
         out.e1 = std::cos(angle) * u + std::sin(angle) * v;
         out.e2 = out.plane.normal.cross(out.e1);
         double lo1 = std::numeric_limits<double>::infinity();
         double hi1 = -lo1;
         double lo2 = lo1;
         double hi2 = -lo1;
-        double var1 = 0.0;
-        double var2 = 0.0;
         for (std::size_t i = 0; i < full.size(); ++i) {
             if (full_flags[i] != 0) {
                 const Eigen::Vector3d d = fit::to_double(full[i]) - mean;
@@ -358,16 +397,17 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
                 hi1 = std::max(hi1, a1);
                 lo2 = std::min(lo2, a2);
                 hi2 = std::max(hi2, a2);
-                var1 += a1 * a1;
-                var2 += a2 * a2;
             }
         }
-        // The rectangle's sides from the inliers' extent along each
-        // direction, the outermost half percent left out (stray mixed
-        // pixels at an edge). A filled rectangle spreads its points with
-        // variance side^2 / 12, a disc or ellipse with diameter^2 / 16: that
-        // tells the two apart.
-        const auto quantile_span = [&](const Eigen::Vector3d& e, double& lo, double& hi) {
+        // The inliers' extent along each direction with a share of the
+        // outermost left out at either end: stray points (mixed pixels at an
+        // edge, a flush neighbour's rim) lengthen the bare extent. A filled
+        // rectangle spreads its points with variance side^2 / 12, a disc with
+        // diameter^2 / 16: that tells the two apart, on the extent less the
+        // outer half percent. A rectangle's sides are then read from the
+        // extent less 3 % at either end, scaled back (a filled side loses 6 %
+        // of its length to that trim), a disc's from the first.
+        const auto quantile_span = [&](const Eigen::Vector3d& e, double trim, double& lo, double& hi) {
             std::size_t k = 0;
             for (std::size_t i = 0; i < full.size(); ++i) {
                 if (full_flags[i] != 0) {
@@ -375,24 +415,48 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
                 }
             }
             const auto begin = extent_scratch_.begin();
-            const auto low = static_cast<std::ptrdiff_t>(k * kExtentTrim);
+            const auto low = static_cast<std::ptrdiff_t>(static_cast<double>(k) * trim);
             const auto high = static_cast<std::ptrdiff_t>(k) - 1 - low;
             std::nth_element(begin, begin + low, begin + static_cast<std::ptrdiff_t>(k));
             lo = extent_scratch_[static_cast<std::size_t>(low)];
             std::nth_element(begin, begin + high, begin + static_cast<std::ptrdiff_t>(k));
             hi = extent_scratch_[static_cast<std::size_t>(high)];
         };
+        double flo1 = lo1;
+        double fhi1 = hi1;
+        double flo2 = lo2;
+        double fhi2 = hi2;
         if (count >= 2) {
-            quantile_span(out.e1, lo1, hi1);
-            quantile_span(out.e2, lo2, hi2);
+            quantile_span(out.e1, kExtentTrim, lo1, hi1);
+            quantile_span(out.e2, kExtentTrim, lo2, hi2);
+            quantile_span(out.e1, kFaceTrim, flo1, fhi1);
+            quantile_span(out.e2, kFaceTrim, flo2, fhi2);
         }
-        var1 /= std::max(1, count);
-        var2 /= std::max(1, count);
+        // Corners tell a rectangle from a disc: 9 % of a filled
+        // rectangle's points lie in the four corner patches beyond 0.35 of
+        // each side from its centre, none of a disc's.
+        const double side1 = (fhi1 - flo1) / (1.0 - 2.0 * kFaceTrim);
+        const double side2 = (fhi2 - flo2) / (1.0 - 2.0 * kFaceTrim);
+        const double mid1 = 0.5 * (flo1 + fhi1);
+        const double mid2 = 0.5 * (flo2 + fhi2);
+        int corners = 0;
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (full_flags[i] != 0) {
+                const Eigen::Vector3d d = fit::to_double(full[i]) - mean;
+                corners +=
+                    std::abs(d.dot(out.e1) - mid1) > 0.35 * side1 && std::abs(d.dot(out.e2) - mid2) > 0.35 * side2 ? 1
+                                                                                                                   : 0;
+            }
+        }
+        out.rectangularity = count > 0 ? (static_cast<double>(corners) / count) / 0.09 : 0.0;
+        if (out.rectangularity >= kMinRectangularity) {
+            lo1 = mid1 - 0.5 * side1;
+            hi1 = mid1 + 0.5 * side1;
+            lo2 = mid2 - 0.5 * side2;
+            hi2 = mid2 + 0.5 * side2;
+        }
         out.length1 = hi1 - lo1;
         out.length2 = hi2 - lo2;
-        out.rectangularity = out.length1 > 0.0 && out.length2 > 0.0
-                                 ? 6.0 * (var1 / (out.length1 * out.length1) + var2 / (out.length2 * out.length2))
-                                 : 0.0;
         out.centre = mean + out.e1 * 0.5 * (lo1 + hi1) + out.e2 * 0.5 * (lo2 + hi2);
         out.centre -= out.plane.normal * (out.plane.normal.dot(out.centre) - out.plane.d);  // onto the plane
         if (out.length2 > out.length1) {
@@ -703,7 +767,10 @@ void PartFinder::match(int only_part) {
                         }
                         d.T_base_part =
                             pose_of(frame_with(k, n, i_long ? i : j, f.e1), f.centre - n * (0.5 * shape.size[k]));
-                        d.complete = true;
+                        // With a corner hidden, where the face's centre is rests on the
+                        // edges that remain: not fixed enough to pick by.
+                        d.complete = f.rectangularity >= kCompleteRectangularity;
+                        mismatch = std::abs(f.length1 - a) + std::abs(f.length2 - b);
                         found = true;
                     }
                     // Part of the largest face (something lies on it).

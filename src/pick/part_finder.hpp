@@ -97,7 +97,8 @@ struct SegmentFit {
     Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();
     double length1 = 0.0;
     double length2 = 0.0;
-    // 1 for a filled rectangle, 0.75 for a disc or an ellipse.
+    // The share of its points in the corners of its rectangle over a filled
+    // rectangle's: about 1 for a rectangle, 0 for a disc.
     double rectangularity = 0.0;
     int detection = -1;  // the detection it was used for
 };

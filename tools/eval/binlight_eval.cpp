@@ -149,7 +149,7 @@ void print_segments_of(const pick::PartFinder& finder, const sim::SimWorld& worl
                      pick::fit_kind_name(f.kind), f.inlier_ratio, f.rms_mm);
         switch (f.kind) {
         case pick::FitKind::plane:
-            std::fprintf(stderr, ", %.1f x %.1f mm", f.length1, f.length2);
+            std::fprintf(stderr, ", %.1f x %.1f mm, rectangularity %.3f", f.length1, f.length2, f.rectangularity);
             break;
         case pick::FitKind::sphere:
             std::fprintf(stderr, ", radius %.2f", f.sphere.radius);
@@ -296,7 +296,9 @@ int main(int argc, char** argv) {
                     angle = std::min(angle, axis_angle_deg(normal, t_rotation.col(a), true));
                 }
                 s.errors["face_normal_deg"].add(angle);
-                s.errors["centre_mm"].add((t_origin - origin).norm());
+                if (d.complete) {
+                    s.errors["centre_mm"].add((t_origin - origin).norm());
+                }
                 break;
             }
             case pick::PartPrimitive::sphere:
