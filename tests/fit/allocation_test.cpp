@@ -56,6 +56,9 @@ TEST(Allocation, NoneOutsideEigensLevenbergMarquardt) {
 
     const Counts plane_counts = count_fits(fitter, PlaneModel{}, plane, true);
     EXPECT_EQ(plane_counts.news, 0);
+    if (!binlight::testing::malloc_counting()) {
+        std::printf("malloc is not counted in this build (AddressSanitizer): operator new only\n");
+    }
     EXPECT_EQ(plane_counts.mallocs, 0);
     for (const bool refine : {false, true}) {
         const Counts s = count_fits(fitter, SphereModel{}, sphere, refine);

@@ -1,5 +1,6 @@
 // Replaces glibc's allocation entry points with counting versions that hand
 // on to glibc's own (__libc_malloc and friends, exported for exactly this).
+// Not under AddressSanitizer, whose allocator they would bypass.
 
 #include "malloc_counter.hpp"
 
@@ -7,6 +8,18 @@
 #include <cerrno>
 #include <cstddef>
 #include <cstdlib>
+
+#if defined(__SANITIZE_ADDRESS__)
+
+long binlight::testing::malloc_calls() {
+    return 0;
+}
+
+bool binlight::testing::malloc_counting() {
+    return false;
+}
+
+#else
 
 extern "C" {
 void* __libc_malloc(std::size_t size);
@@ -70,3 +83,9 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept
 long binlight::testing::malloc_calls() {
     return g_calls.load(std::memory_order_relaxed);
 }
+
+bool binlight::testing::malloc_counting() {
+    return true;
+}
+
+#endif

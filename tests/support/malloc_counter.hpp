@@ -7,5 +7,9 @@
 namespace binlight::testing {
 
 long malloc_calls();
+// False where the counting versions are not installed: AddressSanitizer
+// brings its own allocator, which must not be handed on to glibc's.
+// malloc_calls() is then always 0.
+bool malloc_counting();
 
 }  // namespace binlight::testing
