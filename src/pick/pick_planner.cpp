@@ -307,8 +307,17 @@ void PickPlanner::plan(const PartFinder& finder) {
         }
         return 0.0;
     };
-    std::stable_sort(picks_.begin(), picks_.begin() + static_cast<std::ptrdiff_t>(pick_count_),
-                     [&](const PickCandidate& a, const PickCandidate& b) { return key(a) < key(b); });
+    // Insertion sort: stable, a few dozen picks, and unlike std::stable_sort
+    // it takes no temporary buffer from the heap.
+    for (std::size_t k = 1; k < pick_count_; ++k) {
+        const PickCandidate moving = picks_[k];
+        const double moving_key = key(moving);
+        std::size_t j = k;
+        for (; j > 0 && key(picks_[j - 1]) > moving_key; --j) {
+            picks_[j] = picks_[j - 1];
+        }
+        picks_[j] = moving;
+    }
 }
 
 int PickPlanner::mark_picked(std::size_t pick) {
