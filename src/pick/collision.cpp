@@ -433,13 +433,13 @@ std::size_t count_points_in_gripper(const GripperSolids& solids, std::span<const
     return count;
 }
 
-BinPlanes bin_planes(const BinGeometry& bin) {
+BinPlanes bin_planes(const cloud::BinGeometry& bin) {
     const Eigen::Matrix3d& R = bin.T_base_bin.linear();
     const Eigen::Vector3d origin = bin.T_base_bin.translation();
     BinPlanes planes;
     planes.floor.normal = R.col(2);
     planes.floor.offset = planes.floor.normal.dot(origin);
-    const std::array<double, 2> half{0.5 * bin.inner_size_x_mm, 0.5 * bin.inner_size_y_mm};
+    const std::array<double, 2> half{0.5 * bin.inner_x, 0.5 * bin.inner_y};
     for (int axis = 0; axis < 2; ++axis) {
         for (int side = 0; side < 2; ++side) {
             const double sign = side == 0 ? 1.0 : -1.0;
@@ -448,7 +448,7 @@ BinPlanes bin_planes(const BinGeometry& bin) {
             wall.offset = wall.normal.dot(origin + sign * half[static_cast<std::size_t>(axis)] * R.col(axis));
         }
     }
-    planes.wall_height_mm = bin.wall_height_mm;
+    planes.wall_height_mm = bin.wall_height;
     return planes;
 }
 

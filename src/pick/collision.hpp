@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 
+#include "cloud/bin_model.hpp"
 #include "cloud/organised_cloud.hpp"
 #include "geom/pose.hpp"
 #include "pick/gripper_model.hpp"
@@ -111,17 +112,6 @@ ContactIgnore contact_ignore(const GripperModel& gripper, const GripperSolidPara
 std::size_t count_points_in_gripper(const GripperSolids& solids, std::span<const cloud::Point3f> points,
                                     const ContactIgnore& ignore = {});
 
-// The bin as the cell knows it: its inside is the box of the inner sizes
-// standing on the floor.
-struct BinGeometry {
-    // Origin at the centre of the inner floor, z up into the bin, x and y
-    // along the walls.
-    geom::Pose T_base_bin = geom::Pose::Identity();
-    double inner_size_x_mm = 0.0;
-    double inner_size_y_mm = 0.0;
-    double wall_height_mm = 0.0;  // above the floor
-};
-
 // A plane with its normal towards the inside of the bin: distance(p) >= 0
 // inside.
 struct BinPlane {
@@ -140,7 +130,8 @@ struct BinPlanes {
     double wall_height_mm = 0.0;
 };
 
-BinPlanes bin_planes(const BinGeometry& bin);
+// Its inside is the box of the inner sizes standing on the floor.
+BinPlanes bin_planes(const cloud::BinGeometry& bin);
 
 enum class BinContact : std::uint8_t { none, floor, wall };
 

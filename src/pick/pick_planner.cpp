@@ -214,12 +214,7 @@ void PickPlanner::plan(const PartFinder& finder) {
     candidates_ = 0;
     std::fill(used_.begin(), used_.end(), 0);
     const cloud::BinGeometry& bin = finder.bin().geometry;
-    BinGeometry planes_of;
-    planes_of.T_base_bin = bin.T_base_bin;
-    planes_of.inner_size_x_mm = bin.inner_x;
-    planes_of.inner_size_y_mm = bin.inner_y;
-    planes_of.wall_height_mm = bin.wall_height;
-    bin_planes_ = bin_planes(planes_of);
+    bin_planes_ = bin_planes(bin);
     bin_centre_ = bin.T_base_bin.translation();
     const std::span<const Detection> detections = finder.detections();
     others_.clear();

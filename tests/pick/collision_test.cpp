@@ -183,7 +183,7 @@ TEST(GripperSolids, APieceOfNoSizeIsNoSolid) {
 }
 
 TEST(BinCheck, ASuctionToolPointingIntoAWall) {
-    const BinPlanes bin = bin_planes({.inner_size_x_mm = 320.0, .inner_size_y_mm = 240.0, .wall_height_mm = 150.0});
+    const BinPlanes bin = bin_planes({.inner_x = 320.0, .inner_y = 240.0, .wall_height = 150.0});
     const GripperModel cup = cup20();
     const GripperSolidParams p{.clearance_mm = 1.0};
     // Horizontal, into the +x wall at x = 160: the cup's front is 1 mm past the TCP.
@@ -205,7 +205,7 @@ TEST(BinCheck, ASuctionToolPointingIntoAWall) {
 }
 
 TEST(BinCheck, WallsCountOnlyBelowTheirTop) {
-    const BinPlanes bin = bin_planes({.inner_size_x_mm = 320.0, .inner_size_y_mm = 240.0, .wall_height_mm = 150.0});
+    const BinPlanes bin = bin_planes({.inner_x = 320.0, .inner_y = 240.0, .wall_height = 150.0});
     const GripperSolidParams p{.clearance_mm = 1.0};
     // Over the +x wall (x = 160), cup r 11 reaching x = 163: a hit while any
     // of the cup is below the wall's top.
@@ -220,8 +220,8 @@ TEST(BinCheck, AMovedBinGivesTheSameAnswers) {
     geom::Pose T_base_bin = geom::Pose::Identity();
     T_base_bin.linear() = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     T_base_bin.translation() = Eigen::Vector3d(600.0, -40.0, 50.0);
-    const BinPlanes bin = bin_planes(
-        {.T_base_bin = T_base_bin, .inner_size_x_mm = 320.0, .inner_size_y_mm = 240.0, .wall_height_mm = 150.0});
+    const BinPlanes bin =
+        bin_planes({.T_base_bin = T_base_bin, .inner_x = 320.0, .inner_y = 240.0, .wall_height = 150.0});
     BinPlanes found;
     found.floor = {.normal = Eigen::Vector3d::UnitZ(), .offset = 50.0};
     const Eigen::Vector3d ex = T_base_bin.linear().col(0);
@@ -416,7 +416,7 @@ TEST(Collision, TheCyclePathAllocatesNothing) {
     const std::vector<DetectedPart> parts{part_along(PartShape::box(60, 40, 8), {0, 0, 4}, Eigen::Vector3d::UnitZ()),
                                           part_along(PartShape::shaft(sections), {30, 0, 6}, Eigen::Vector3d::UnitX()),
                                           part_along(PartShape::sphere(15), {-30, 0, 15}, Eigen::Vector3d::UnitZ())};
-    const BinPlanes bin = bin_planes({.inner_size_x_mm = 320.0, .inner_size_y_mm = 240.0, .wall_height_mm = 150.0});
+    const BinPlanes bin = bin_planes({.inner_x = 320.0, .inner_y = 240.0, .wall_height = 150.0});
     const GripperModel suction = cup20();
     const GripperModel parallel = jaws40();
     std::size_t points = 0;

@@ -340,11 +340,11 @@ int main(int argc, char** argv) {
         for (const sim::PlacedPart& tp : truth) {
             truth_parts.push_back({part_shape_of(tp.shape), tp.T_base_part});
         }
-        pick::BinGeometry true_bin;
+        cloud::BinGeometry true_bin;
         true_bin.T_base_bin.translation() = scene.bin.floor_centre;
-        true_bin.inner_size_x_mm = scene.bin.inner_x;
-        true_bin.inner_size_y_mm = scene.bin.inner_y;
-        true_bin.wall_height_mm = scene.bin.wall_height;
+        true_bin.inner_x = scene.bin.inner_x;
+        true_bin.inner_y = scene.bin.inner_y;
+        true_bin.wall_height = scene.bin.wall_height;
         const pick::BinPlanes true_planes = pick::bin_planes(true_bin);
         for (const pick::PickCandidate& c : planner->picks()) {
             ++picks.offered;
