@@ -76,6 +76,13 @@ target_compile_definitions(daemon_test PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:bin
                                                BINLIGHT_PATH="$<TARGET_FILE:binlight>"
                                                BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(daemon_test binlightd binlight)
+# Hardware-in-the-loop replay: simulated captures through binlightd's
+# replay camera, robots on TCP, a pty and Modbus, picks judged on the truth.
+binlight_test(replay_cell_test SOURCES daemon/replay_test.cpp support/daemon_process.cpp
+              LIBS binlight_daemon PkgConfig::LIBMODBUS LABELS sim PREFIX daemon.)
+target_compile_definitions(replay_cell_test PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:binlightd>"
+                                                    BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(replay_cell_test binlightd)
 # Robot-link transports against real peers: a pty pair for serial, libmodbus's
 # own client (and mbpoll when installed) for Modbus, a datagram socket pair
 # standing in for SocketCAN where the kernel has no CAN.
@@ -86,6 +93,8 @@ binlight_test(modbus_test SOURCES drivers/modbus_test.cpp
               LABELS unit PREFIX drivers.)
 binlight_test(can_test SOURCES drivers/can_test.cpp LIBS binlight_drivers_can binlight_protocol
               LABELS unit PREFIX drivers.)
+binlight_test(replay_test SOURCES drivers/replay_test.cpp
+              LIBS binlight_drivers_replay binlight_sim binlight_capture opencv_core LABELS unit PREFIX drivers.)
 # The install rules and the unit file (systemd-analyze verify where present).
 add_test(NAME install_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install_test PROPERTIES LABELS unit)

@@ -14,6 +14,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,9 +25,9 @@
 #include "cell/cell_config.hpp"
 #include "cell/controller.hpp"
 #include "cell/scan_pipeline.hpp"
+#include "daemon/cell_devices.hpp"
 #include "daemon/cell_runtime.hpp"
 #include "daemon/io_loop.hpp"
-#include "daemon/sim_cell.hpp"
 #include "drivers/system/system_clock.hpp"
 #include "pick/gripper_model.hpp"
 #include "pick/part_model.hpp"
@@ -39,18 +40,16 @@ using namespace binlight;
 // The controller's requests, passed to the runtime.
 class RuntimeControl final : public cell::ScanControl {
 public:
-    RuntimeControl(daemon::CellRuntime& runtime, daemon::SimCell& devices) : runtime_(runtime), devices_(devices) {}
+    RuntimeControl(daemon::CellRuntime& runtime, daemon::CellDevices& devices) : runtime_(runtime), devices_(devices) {}
     bool start_scan(std::uint32_t ticket, std::uint16_t scan, int part) override {
         return runtime_.request_scan({ticket, scan, static_cast<std::int16_t>(part)});
     }
     void abort_through(std::uint32_t ticket) override { runtime_.abort_through(ticket); }
-    // A real cell's robot takes the part away itself; the simulated one
-    // lets the world know.
     void picked(const cell::PublishedPick& pick) override { devices_.picked(pick); }
 
 private:
     daemon::CellRuntime& runtime_;
-    daemon::SimCell& devices_;
+    daemon::CellDevices& devices_;
 };
 
 void notify_status(const char* state) {
@@ -71,11 +70,12 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     }
 
     drivers::SystemClock clock;
-    notify_status("building the simulated cell");
-    daemon::SimCell devices(config, parts, grippers, clock);
+    notify_status("building the cell's devices");
+    const std::unique_ptr<daemon::CellDevices> device_set = daemon::make_cell_devices(config, parts, grippers, clock);
+    daemon::CellDevices& devices = *device_set;
 
     cell::ScanPipelineConfig pipeline_config;
-    pipeline_config.rig = devices.world().rig();
+    pipeline_config.rig = devices.rig();
     pipeline_config.patterns = config.patterns;
     pipeline_config.bit_depth = devices.bit_depth();
     pipeline_config.bin = config.bin;
@@ -90,9 +90,9 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     runtime_params.sequencer.frame_period = static_cast<hal::Nanoseconds>(config.projector.frame_period_ms * 1e6);
     runtime_params.cycle_budget = static_cast<hal::Nanoseconds>(config.cycle.budget_ms * 1e6);
     // The simulated camera renders its frames on the acquisition thread: at
-    // SCHED_FIFO it would starve the machine, so only a real camera's
-    // acquisition (waiting on the device) runs at real-time priority.
-    runtime_params.fifo_priority = config.camera.driver == "sim" ? 0 : std::max(0, config.realtime.fifo_priority - 1);
+    // SCHED_FIFO it would starve the machine, so only an acquisition that
+    // waits on a device runs at real-time priority.
+    runtime_params.fifo_priority = devices.acquisition_computes() ? 0 : std::max(0, config.realtime.fifo_priority - 1);
     runtime_params.worker_nice = config.realtime.worker_nice;
     runtime_params.cpus = config.realtime.cpus;
     runtime_params.before_burst = [&devices](std::uint32_t ticket) { devices.before_burst(ticket); };
@@ -176,8 +176,7 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     std::fprintf(stderr, "binlightd: %llu requests, latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us\n",
                  static_cast<unsigned long long>(latency.count()), latency.quantile_us(0.5), latency.quantile_us(0.99),
                  latency.quantile_us(0.999), latency.max_us());
-    std::fprintf(stderr, "sim: %d picks held, %d not held or wrong, %zu parts left in the bin\n", devices.picks_held(),
-                 devices.picks_failed(), devices.parts_left());
+    devices.print_summary(stderr);
     close(signal_fd);
     return 0;
 }

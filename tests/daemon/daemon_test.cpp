@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "support/daemon_process.hpp"
+#include "support/modbus_client.hpp"
 #include "support/pty.hpp"
 
 namespace binlight::testing {
@@ -301,82 +302,26 @@ namespace binlight::testing {
 namespace {
 
 // One line from a pty master, without its LF; "" at the timeout.
-std::string read_pty_line(int fd, std::chrono::milliseconds timeout) {
-    std::string line;
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-        pollfd p{fd, POLLIN, 0};
-        if (::poll(&p, 1, 20) == 1) {
-            char c = 0;
-            if (::read(fd, &c, 1) == 1) {
-                if (c == '\n') {
-                    return line;
-                }
-                line += c;
-            }
-        }
-    }
-    return "";
-}
-
 TEST_F(DaemonTest, ServesTheTextDialectOnASerialLine) {
     test::Pty pty;
     ASSERT_FALSE(pty.slave_path().empty());
     start({"link.1.type=\"serial\"", "link.1.name=\"serial\"", "link.1.device=\"" + pty.slave_path() + "\"",
            "link.1.baud=115200"});
     pty.send("PING\r\n");
-    EXPECT_EQ(read_pty_line(pty.master(), 2s), "OK PONG 1");
+    EXPECT_EQ(pty.read_line(2s), "OK PONG 1");
     pty.send("SCAN\n");
-    EXPECT_EQ(read_pty_line(pty.master(), 2s), "OK SCAN 1");
+    EXPECT_EQ(pty.read_line(2s), "OK SCAN 1");
     pty.send("NEXT " + kWaitMs + "\n");
-    const std::string pick = read_pty_line(pty.master(), kScanWait + 5s);
+    const std::string pick = pty.read_line(kScanWait + 5s);
     EXPECT_TRUE(starts_with(pick, "PICK 1 1 ")) << pick;
     // The TCP link sees the same pick book: the same pick again.
     RobotClient robot(port_);
     EXPECT_EQ(robot.ask("NEXT"), pick);
     pty.send("DONE 1 OK\n");
-    EXPECT_EQ(read_pty_line(pty.master(), 2s), "OK DONE 1");
+    EXPECT_EQ(pty.read_line(2s), "OK DONE 1");
     pty.send("NEXT\x80\n");
-    EXPECT_EQ(read_pty_line(pty.master(), 2s), "ERR 400 SYNTAX");
+    EXPECT_EQ(pty.read_line(2s), "ERR 400 SYNTAX");
 }
-
-class ModbusClient {
-public:
-    explicit ModbusClient(int port) : context_(modbus_new_tcp("127.0.0.1", port)) {
-        modbus_set_response_timeout(context_, 2, 0);
-        connected_ = modbus_connect(context_) == 0;
-    }
-    ~ModbusClient() {
-        modbus_close(context_);
-        modbus_free(context_);
-    }
-    bool connected() const { return connected_; }
-    // Writes registers 0..2 in one request and waits for register 10 to
-    // equal the counter; the response registers 10..40, or empty.
-    std::vector<std::uint16_t> request(std::uint16_t command, std::uint16_t argument,
-                                       std::chrono::milliseconds timeout = 5s) {
-        const std::uint16_t words[3] = {command, ++counter_, argument};
-        if (modbus_write_registers(context_, 0, 3, words) != 3) {
-            return {};
-        }
-        const auto deadline = std::chrono::steady_clock::now() + timeout;
-        std::vector<std::uint16_t> response(31);
-        while (std::chrono::steady_clock::now() < deadline) {
-            if (modbus_read_registers(context_, 10, 31, response.data()) == 31 && response[0] == counter_) {
-                return response;
-            }
-            std::this_thread::sleep_for(5ms);
-        }
-        return {};
-    }
-    std::uint16_t counter() const { return counter_; }
-    modbus_t* context() { return context_; }
-
-private:
-    modbus_t* context_;
-    bool connected_ = false;
-    std::uint16_t counter_ = 0;
-};
 
 TEST_F(DaemonTest, ServesTheRegisterMapOverModbusTcp) {
     const int modbus_port = free_tcp_port();

@@ -58,6 +58,23 @@ public:
         return got;
     }
 
+    // One line the driver wrote, without its LF; "" at the timeout.
+    std::string read_line(std::chrono::milliseconds timeout) const {
+        std::string line;
+        const auto deadline = std::chrono::steady_clock::now() + timeout;
+        while (std::chrono::steady_clock::now() < deadline) {
+            pollfd p{master_, POLLIN, 0};
+            char c = 0;
+            if (::poll(&p, 1, 20) == 1 && ::read(master_, &c, 1) == 1) {
+                if (c == '\n') {
+                    return line;
+                }
+                line += c;
+            }
+        }
+        return "";
+    }
+
     // What has arrived, without waiting.
     std::string available() const {
         std::array<char, 256> buffer{};

@@ -1,0 +1,215 @@
+// Hardware-in-the-loop replay: simulated captures, written here as the
+// simulator records them, played through binlightd by the replay camera
+// while robots ask for picks over a real TCP socket, a pseudo-terminal and
+// Modbus TCP. Every pick a robot reports done is judged by the daemon
+// against the capture's truth, and must hold.
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cell/cell_config.hpp"
+#include "daemon/sim_cell.hpp"
+#include "drivers/sim/sim_capture.hpp"
+#include "support/daemon_process.hpp"
+#include "support/modbus_client.hpp"
+#include "support/pty.hpp"
+
+namespace binlight::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+#if defined(BINLIGHT_SANITIZED)
+constexpr auto kScanWait = 240s;
+#else
+constexpr auto kScanWait = 30s;
+#endif
+const std::string kWaitMs = std::to_string(std::chrono::milliseconds(kScanWait).count());
+
+std::string config_file() {
+    return std::string(BINLIGHT_SOURCE_DIR) + "/firmware_config/sim-cell.toml";
+}
+
+const std::vector<std::string> kScene = {"sim.set=[\"pile.count=8\"]"};
+constexpr std::uint64_t kSeeds[] = {21, 22, 23};
+
+std::vector<std::string> words(const std::string& line) {
+    std::istringstream in(line);
+    std::vector<std::string> out;
+    for (std::string w; in >> w;) {
+        out.push_back(w);
+    }
+    return out;
+}
+
+bool starts_with(const std::string& text, const std::string& prefix) {
+    return text.rfind(prefix, 0) == 0;
+}
+
+// The captures are rendered once for the suite, as the simulated cell
+// would render its scans: its scene, its patterns, other seeds.
+class ReplayCellTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        char pattern[] = "/tmp/binlight-hil-XXXXXX";
+        ASSERT_NE(::mkdtemp(pattern), nullptr);
+        captures_ = pattern;
+        for (std::size_t k = 0; k < std::size(kSeeds); ++k) {
+            std::vector<std::string> overrides = kScene;
+            overrides.push_back("sim.seed=" + std::to_string(kSeeds[k]));
+            const cell::CellConfig config = cell::load_cell_config(config_file(), overrides);
+            const sim::SimWorld world(daemon::simulated_scene(config));
+            sim::write_simulated_capture(world, captures_ / ("scan-" + std::to_string(k + 1)), "replay_test");
+        }
+    }
+    static void TearDownTestSuite() { fs::remove_all(captures_); }
+
+    void start(const std::vector<std::string>& extra) {
+        char run[] = "/tmp/binlightd-run-XXXXXX";
+        ASSERT_NE(::mkdtemp(run), nullptr);
+        port_ = free_tcp_port();
+        std::vector<std::string> args = {"--config", config_file(),
+                                         "--set",    "link.0.port=" + std::to_string(port_),
+                                         "--set",    "camera.driver=\"replay\"",
+                                         "--set",    "camera.replay=\"" + captures_.string() + "\"",
+                                         "--set",    "realtime.lock_memory=false",
+                                         "--set",    "diagnostics.run_dir=\"" + std::string(run) + "\""};
+#if defined(BINLIGHT_SANITIZED)
+        args.insert(args.end(), {"--set", "cycle.budget_ms=300000"});
+#endif
+        for (const std::string& e : extra) {
+            args.insert(args.end(), {"--set", e});
+        }
+        daemon_ = std::make_unique<DaemonProcess>(BINLIGHTD_PATH, args);
+    }
+    void TearDown() override {
+        if (daemon_ && HasFailure()) {
+            std::fprintf(stderr, "binlightd log:\n%s\n", daemon_->log().c_str());
+        }
+    }
+
+    static fs::path captures_;
+    int port_ = 0;
+    std::unique_ptr<DaemonProcess> daemon_;
+};
+
+fs::path ReplayCellTest::captures_;
+
+// A robot on a text link: SCAN, then every pick reported done until the
+// scan has none left. The PICK lines it was given.
+template <typename Ask>
+std::vector<std::string> take_every_pick(Ask ask, int scan) {
+    const std::string id = std::to_string(scan);
+    EXPECT_EQ(ask("SCAN"), "OK SCAN " + id);
+    std::vector<std::string> picks;
+    std::string line = ask("NEXT " + kWaitMs);
+    while (starts_with(line, "PICK " + id + " ")) {
+        picks.push_back(line);
+        const std::string pick = words(line)[2];
+        EXPECT_EQ(ask("DONE " + pick + " OK"), "OK DONE " + pick);
+        line = ask("NEXT");
+    }
+    EXPECT_TRUE(starts_with(line, "NONE " + id + " ") || line == "EMPTY " + id) << line;
+    return picks;
+}
+
+TEST_F(ReplayCellTest, RobotsOnEveryLinkTakePicksThatHoldAgainstTheTruth) {
+    test::Pty pty;
+    ASSERT_FALSE(pty.slave_path().empty());
+    const int modbus_port = free_tcp_port();
+    start({"link.1.type=\"serial\"", "link.1.name=\"serial\"", "link.1.device=\"" + pty.slave_path() + "\"",
+           "link.2.type=\"modbus_tcp\"", "link.2.name=\"plc\"", "link.2.port=" + std::to_string(modbus_port)});
+    ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 120s)) << daemon_->log();
+
+    // Scan 1 (capture 1) over TCP, scan 2 (capture 2) over the serial line.
+    RobotClient robot(port_);
+    const std::vector<std::string> first =
+        take_every_pick([&robot](const std::string& r) { return robot.ask(r, kScanWait + 5s); }, 1);
+    const std::vector<std::string> second = take_every_pick(
+        [&pty](const std::string& r) {
+            pty.send(r + "\n");
+            return pty.read_line(kScanWait + 5s);
+        },
+        2);
+
+    // Scan 3 (capture 3) over Modbus: SCAN 1, NEXT 2 until not BUSY (4),
+    // DONE OK 3 for every PICK (1), until NONE (3) or EMPTY (2).
+    ModbusClient plc(modbus_port);
+    ASSERT_TRUE(plc.connected());
+    std::vector<std::uint16_t> r = plc.request(1, 0);
+    ASSERT_EQ(r.size(), 31U);
+    EXPECT_EQ(r[3], 3) << "scan 3";
+    int third = 0;
+    const auto deadline = std::chrono::steady_clock::now() + kScanWait;
+    while (std::chrono::steady_clock::now() < deadline) {
+        r = plc.request(2, 0);
+        ASSERT_EQ(r.size(), 31U);
+        if (r[1] == 4) {
+            std::this_thread::sleep_for(20ms);
+            continue;
+        }
+        if (r[1] != 1) {
+            break;
+        }
+        ++third;
+        const std::vector<std::uint16_t> done = plc.request(3, r[4]);
+        ASSERT_EQ(done.size(), 31U);
+        EXPECT_EQ(done[1], 0) << "DONE " << r[4] << " OK";
+    }
+    EXPECT_TRUE(r[1] == 3 || r[1] == 2) << "NONE or EMPTY at the end, not " << r[1];
+
+    // Scan 4 plays capture 1 again: the same first pick, to the digit. Its
+    // burst also has the picks of scan 3 judged.
+    ASSERT_FALSE(first.empty()) << "capture 1 offered no pick";
+    EXPECT_EQ(robot.ask("SCAN"), "OK SCAN 4");
+    const std::string again = robot.ask("NEXT " + kWaitMs, kScanWait + 5s);
+    EXPECT_EQ(again.substr(7), first.front().substr(7)) << again << " vs " << first.front();
+
+    ASSERT_EQ(daemon_->stop(), 0);
+    const int done = static_cast<int>(first.size() + second.size()) + third;
+    std::fprintf(stderr, "picks per capture: %zu, %zu, %d\n", first.size(), second.size(), third);
+    EXPECT_GE(second.size(), 1U);
+    EXPECT_GE(third, 1);
+    const std::string log = daemon_->log();
+    const std::size_t summary = log.rfind("replay: ");
+    int held = -1;
+    int failed = -1;
+    int unjudged = -1;
+    ASSERT_NE(summary, std::string::npos) << log;
+    ASSERT_EQ(std::sscanf(log.c_str() + summary, "replay: %d picks held, %d not held or wrong, %d", &held, &failed,
+                          &unjudged),
+              3)
+        << log;
+    EXPECT_EQ(held, done) << "every pick reported done held its part";
+    EXPECT_EQ(failed, 0);
+    EXPECT_EQ(unjudged, 0) << "every capture carried its truth";
+    EXPECT_NE(log.find("replay: 3 capture(s)"), std::string::npos);
+}
+
+TEST_F(ReplayCellTest, RefusesCapturesOfAnotherPatternSequence) {
+    start({"patterns.phase_steps=5"});
+    EXPECT_EQ(daemon_->wait_exit(60s), 1);
+    EXPECT_NE(daemon_->log().find("camera.replay: "), std::string::npos) << daemon_->log();
+    EXPECT_NE(daemon_->log().find("[patterns]"), std::string::npos) << daemon_->log();
+}
+
+TEST_F(ReplayCellTest, RefusesAPlaceWithNoCapture) {
+    start({"camera.replay=\"" + (captures_ / "scan-9").string() + "\""});
+    EXPECT_EQ(daemon_->wait_exit(60s), 1);
+    EXPECT_NE(daemon_->log().find("camera.replay: "), std::string::npos) << daemon_->log();
+    EXPECT_NE(daemon_->log().find("no capture there"), std::string::npos) << daemon_->log();
+}
+
+}  // namespace
+}  // namespace binlight::testing
