@@ -32,7 +32,7 @@ target_link_libraries(binlight_pick PUBLIC binlight_options binlight_geom binlig
                       Eigen3::Eigen)
 
 add_library(binlight_cell STATIC cell/cell_config.cpp cell/scan_report.cpp cell/scan_pipeline.cpp cell/pick_book.cpp
-                          cell/sequencer.cpp cell/controller.cpp)
+                          cell/sequencer.cpp cell/controller.cpp cell/scan_archive.cpp)
 target_link_libraries(binlight_cell PUBLIC binlight_hal binlight_light binlight_pick binlight_protocol PRIVATE binlight_util)
 
 add_library(binlight_capture STATIC capture/capture.cpp capture/opencv_calibration.cpp capture/ply.cpp)
@@ -60,12 +60,13 @@ install(TARGETS binlight RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The cell daemon: the threads, the I/O loop and the device wiring.
 add_library(binlight_daemon STATIC daemon/cell_runtime.cpp daemon/io_loop.cpp daemon/cell_devices.cpp
-                            daemon/sim_cell.cpp daemon/replay_cell.cpp daemon/truth_judge.cpp
+                            daemon/sim_cell.cpp daemon/replay_cell.cpp daemon/truth_judge.cpp daemon/scan_recorder.cpp
                             daemon/diagnostic_server.cpp)
 target_link_libraries(binlight_daemon PUBLIC binlight_cell binlight_protocol binlight_drivers_net binlight_drivers_serial
                       binlight_drivers_modbus binlight_drivers_can binlight_drivers_replay binlight_sim
                       binlight_sim_picking
-                      binlight_diagnostic_protocol Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+                      binlight_diagnostic_protocol Threads::Threads
+                      PRIVATE binlight_cli_commands nlohmann_json::nlohmann_json opencv_core)
 add_executable(binlightd daemon/binlightd_main.cpp)
 target_compile_definitions(binlightd PRIVATE BINLIGHT_DEFAULT_CELL_CONFIG="${BINLIGHT_DEFAULT_CELL_CONFIG}")
 target_link_libraries(binlightd PRIVATE binlight_daemon binlight_drivers_system CLI11::CLI11 PkgConfig::LIBSYSTEMD)

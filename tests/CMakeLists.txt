@@ -81,8 +81,9 @@ add_dependencies(daemon_test binlightd binlight)
 binlight_test(replay_cell_test SOURCES daemon/replay_test.cpp support/daemon_process.cpp
               LIBS binlight_daemon PkgConfig::LIBMODBUS LABELS sim PREFIX daemon.)
 target_compile_definitions(replay_cell_test PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:binlightd>"
+                                                    BINLIGHT_PATH="$<TARGET_FILE:binlight>"
                                                     BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(replay_cell_test binlightd)
+add_dependencies(replay_cell_test binlightd binlight)
 # Robot-link transports against real peers: a pty pair for serial, libmodbus's
 # own client (and mbpoll when installed) for Modbus, a datagram socket pair
 # standing in for SocketCAN where the kernel has no CAN.

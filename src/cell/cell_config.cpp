@@ -254,7 +254,10 @@ CellConfig parse_cell_config(std::string_view text, const std::string& file, con
     const std::string run_dir = diagnostics.string("run_dir", "");
     config.diagnostics.run_dir = run_dir.empty() ? fs::path() : base_dir / run_dir;
     config.diagnostics.group = diagnostics.string("group", "");
-    config.recordings = base_dir / diagnostics.string("recordings", "recordings");
+    const std::string recordings = diagnostics.string("recordings", "");
+    config.diagnostics.recordings = recordings.empty() ? fs::path() : base_dir / recordings;
+    config.diagnostics.kept_scans =
+        static_cast<int>(diagnostics.integer("kept_scans", config.diagnostics.kept_scans, 0, 8));
     diagnostics.finish();
 
     read_finder(root, base_dir, config);

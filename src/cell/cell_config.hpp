@@ -98,6 +98,10 @@ struct DiagnosticsConfig {
     // else /tmp/binlight-<uid>.
     std::filesystem::path run_dir;
     std::string group;  // may use the acting socket; empty: the daemon's own group
+    // Where SAVE writes captures. Empty: $STATE_DIRECTORY/recordings
+    // (systemd), else <run dir>/recordings.
+    std::filesystem::path recordings;
+    int kept_scans = 3;  // whole bursts kept in memory for SAVE; 0: SAVE is refused
 };
 
 struct CellConfig {
@@ -110,7 +114,6 @@ struct CellConfig {
     RealtimeConfig realtime;
     std::vector<LinkConfig> links;
     DiagnosticsConfig diagnostics;
-    std::filesystem::path recordings;  // SAVE writes captures here
     cloud::BinGeometry bin;
     std::filesystem::path parts_dir;     // absolute, resolved against the file's folder
     std::filesystem::path grippers_dir;  // absolute

@@ -152,6 +152,10 @@ Controller::Answer Controller::handle(const protocol::Request& request, const Po
     case protocol::Command::cal_reset:
         return {Response::cal(0)};  // no samples are kept (CAL ADD is refused)
     case protocol::Command::save:
+        // Nothing kept (no scan yet, or this one is already being saved): 409.
+        if (const std::optional<std::uint16_t> scan = scans_.save(request.label.view())) {
+            return {Response::saved(*scan)};
+        }
         return {Response::failure(ErrorCode::state)};
     case protocol::Command::abort:
         scans_.abort_through(requested_ticket_);

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string_view>
 
 #include "cell/pick_book.hpp"
 #include "cell/scan_report.hpp"
@@ -33,6 +34,9 @@ public:
     virtual void abort_through(std::uint32_t ticket) = 0;
     // The robot reported this pick done and the part gone (DONE OK).
     virtual void picked(const PublishedPick& pick) = 0;
+    // Keep the latest finished scan as a recording (SAVE): its scan id, or
+    // nothing when no scan is kept to save.
+    virtual std::optional<std::uint16_t> save(std::string_view label) = 0;
 };
 
 struct ControllerParams {

@@ -4,7 +4,7 @@
 //                   [--shadow-threshold N] [--bit-threshold N] [--min-modulation N]
 //                   [--line-threshold N] [--line-fraction F] [--line-max-run N]
 //   binlight process CAPTURE [--config FILE] [--part NAME] [--json] [--png OUT.png]
-//   binlight status [--json] | watch | scan | next | metrics  [--socket PATH]
+//   binlight status [--json] | watch | scan | next | save | dump | record | metrics  [--socket PATH]
 //   binlight config check FILE [--set section.key=value ...]
 //
 // Exit codes: 0 ok, 1 error or the daemon said no, 2 usage, 3 binlightd not
@@ -81,6 +81,29 @@ int main(int argc, char** argv) {
     add_socket(scan_command);
     CLI::App* next_command = app.add_subcommand("next", "take the next pick as a robot's NEXT would (control socket)");
     add_socket(next_command);
+    binlight::cli::SaveOptions save;
+    CLI::App* save_command =
+        app.add_subcommand("save", "keep the latest scan as a recording, as a robot's SAVE would (control socket)");
+    save_command->add_option("label", save.label, "ends the recording's folder name ([A-Za-z0-9_.-])");
+    save_command->add_flag("--wait", save.wait, "wait until the folder is written");
+    add_socket(save_command);
+    CLI::App* dump_command = app.add_subcommand(
+        "dump", "save the latest scan and wait: frames, depth PNG, cloud PLY, detections JSON (control socket)");
+    dump_command->add_option("--out", save.out, "copy the folder here");
+    dump_command->add_option("--label", save.label, "ends the recording's folder name");
+    int save_timeout_s = 60;
+    for (CLI::App* command : {save_command, dump_command}) {
+        command->add_option("--timeout", save_timeout_s, "seconds to wait for the folder (default 60)")
+            ->check(CLI::Range(1, 3600));
+    }
+    add_socket(dump_command);
+    int record_scans = 0;
+    CLI::App* record_command = app.add_subcommand("record", "save each of the next N scans (control socket)");
+    record_command->add_option("scans", record_scans, "how many scans; 0 stops recording")
+        ->required()
+        ->check(CLI::Range(0, 9999));
+    record_command->add_option("--label", save.label, "ends each recording's folder name");
+    add_socket(record_command);
     CLI::App* metrics_command = app.add_subcommand("metrics", "the daemon's metrics in Prometheus text format");
     add_socket(metrics_command);
 
@@ -113,6 +136,14 @@ int main(int argc, char** argv) {
     }
     if (scan_command->parsed() || next_command->parsed()) {
         return binlight::cli::run_act(diagnostic, scan_command->parsed() ? "scan" : "next", std::cout, std::cerr);
+    }
+    if (save_command->parsed() || dump_command->parsed()) {
+        save.wait = save.wait || dump_command->parsed();
+        save.timeout = std::chrono::seconds(save_timeout_s);
+        return binlight::cli::run_save(diagnostic, save, std::cout, std::cerr);
+    }
+    if (record_command->parsed()) {
+        return binlight::cli::run_record(diagnostic, record_scans, save.label, std::cout, std::cerr);
     }
     if (metrics_command->parsed()) {
         return binlight::cli::run_metrics(diagnostic, std::cout, std::cerr);

@@ -102,10 +102,13 @@ ClientResult DaemonClient::connect(const std::filesystem::path& socket, std::str
 }
 
 ClientResult DaemonClient::request(const std::string& cmd, std::string& response, std::string& error,
-                                   std::chrono::milliseconds timeout) {
+                                   std::chrono::milliseconds timeout, const nlohmann::json& fields) {
     const std::uint64_t seq = next_seq_++;
-    const std::string line =
-        nlohmann::json{{"v", daemon::diagnostic::kVersion}, {"seq", seq}, {"cmd", cmd}}.dump() + '\n';
+    nlohmann::json request = fields;
+    request["v"] = daemon::diagnostic::kVersion;
+    request["seq"] = seq;
+    request["cmd"] = cmd;
+    const std::string line = request.dump() + '\n';
     if (::send(fd_, line.data(), line.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(line.size())) {
         error = "binlightd closed " + path_.native() + ": " + std::strerror(errno);
         return ClientResult::failed;

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace binlight::cli {
 
 // binlight's exit codes (docs/diagnostics.md).
@@ -31,10 +33,12 @@ public:
     DaemonClient& operator=(const DaemonClient&) = delete;
 
     ClientResult connect(const std::filesystem::path& socket, std::string& error);
-    // Sends {"v":1,"seq":N,"cmd":cmd} and reads lines until the one with
-    // seq N: `response` is that raw JSON line.
+    // Sends {"v":1,"seq":N,"cmd":cmd} plus `fields` (a JSON object, e.g.
+    // {"label":"x"}) and reads lines until the one with seq N: `response`
+    // is that raw JSON line.
     ClientResult request(const std::string& cmd, std::string& response, std::string& error,
-                         std::chrono::milliseconds timeout = std::chrono::seconds(10));
+                         std::chrono::milliseconds timeout = std::chrono::seconds(10),
+                         const nlohmann::json& fields = nlohmann::json::object());
     // The next line the daemon sends (watch), waiting up to `timeout`;
     // `interrupted` when a signal arrived meanwhile.
     ClientResult read_line(std::string& line, std::string& error, std::chrono::milliseconds timeout);

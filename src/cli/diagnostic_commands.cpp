@@ -8,6 +8,7 @@
 #include <ctime>
 #include <deque>
 #include <ostream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -40,13 +41,13 @@ std::string format(const char* pattern, Values... values) {
 
 // One request on a fresh connection; the reply's JSON in `reply`.
 int ask(const DiagnosticOptions& options, const char* socket_name, const std::string& cmd, json& reply,
-        std::ostream& err) {
+        std::ostream& err, const json& fields = json::object()) {
     DaemonClient client;
     std::string error;
     ClientResult result = client.connect(find_socket(options.socket, socket_name), error);
     std::string line;
     if (result == ClientResult::ok) {
-        result = client.request(cmd, line, error);
+        result = client.request(cmd, line, error, std::chrono::seconds(10), fields);
     }
     if (result != ClientResult::ok) {
         err << "binlight: " << error << '\n';
@@ -220,6 +221,79 @@ int run_act(const DiagnosticOptions& options, const std::string& action, std::os
     const std::string answer = reply.value("answer", std::string());
     out << answer << '\n';
     // The robot protocol says no with ERR (busy, fault, bad state).
+    return answer.rfind("ERR", 0) == 0 ? kExitError : kExitOk;
+}
+
+int run_save(const DiagnosticOptions& options, const SaveOptions& save, std::ostream& out, std::ostream& err) {
+    json reply;
+    if (const int code = ask(options, diagnostic::kControlSocket, "save", reply, err, {{"label", save.label}});
+        code != kExitOk) {
+        return code;
+    }
+    const std::string answer = reply.value("answer", std::string());
+    if (answer.rfind("OK SAVE", 0) != 0) {
+        err << "binlight: binlightd says " << answer << ": no finished scan is kept to save (none yet, already "
+            << "being saved, or diagnostics.kept_scans = 0)\n";
+        return kExitError;
+    }
+    const std::filesystem::path folder = reply.value("folder", std::string());
+    const auto sequence = reply.value("sequence", std::uint64_t{0});
+    if (!save.wait && save.out.empty()) {
+        out << answer << ": writing " << folder.string() << '\n';
+        return kExitOk;
+    }
+    // The writer reports by counters: done once written + failed reach our request.
+    const auto deadline = std::chrono::steady_clock::now() + save.timeout;
+    while (true) {
+        json status;
+        if (const int code = ask(options, diagnostic::kLookSocket, "status", status, err); code != kExitOk) {
+            return code;
+        }
+        const json& rec = status["status"]["recording"];
+        const auto written = rec.value("written", std::uint64_t{0});
+        const auto failed = rec.value("failed", std::uint64_t{0});
+        if (written + failed >= sequence) {
+            if (!std::filesystem::is_regular_file(folder / "detections.json")) {
+                err << "binlight: " << folder.string() << " was not written completely (see binlightd's log)\n";
+                return kExitError;
+            }
+            break;
+        }
+        if (std::chrono::steady_clock::now() > deadline) {
+            err << "binlight: " << folder.string() << " not written within "
+                << std::chrono::duration_cast<std::chrono::seconds>(save.timeout).count() << " s\n";
+            return kExitError;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (save.out.empty()) {
+        out << answer << ": " << folder.string() << '\n';
+        return kExitOk;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(save.out, ec);
+    std::filesystem::copy(folder, save.out,
+                          std::filesystem::copy_options::recursive | std::filesystem::copy_options::overwrite_existing,
+                          ec);
+    if (ec) {
+        err << "binlight: cannot copy " << folder.string() << " to " << save.out.string() << ": " << ec.message()
+            << '\n';
+        return kExitError;
+    }
+    out << answer << ": " << save.out.string() << " (from " << folder.string() << ")\n";
+    return kExitOk;
+}
+
+int run_record(const DiagnosticOptions& options, int scans, const std::string& label, std::ostream& out,
+               std::ostream& err) {
+    json reply;
+    if (const int code =
+            ask(options, diagnostic::kControlSocket, "record", reply, err, {{"count", scans}, {"label", label}});
+        code != kExitOk) {
+        return code;
+    }
+    const std::string answer = reply.value("answer", std::string());
+    out << answer << '\n';
     return answer.rfind("ERR", 0) == 0 ? kExitError : kExitOk;
 }
 

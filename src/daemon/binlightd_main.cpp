@@ -14,7 +14,10 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -24,10 +27,13 @@
 
 #include "cell/cell_config.hpp"
 #include "cell/controller.hpp"
+#include "cell/scan_archive.hpp"
 #include "cell/scan_pipeline.hpp"
 #include "daemon/cell_devices.hpp"
 #include "daemon/cell_runtime.hpp"
+#include "daemon/diagnostic_protocol.hpp"
 #include "daemon/io_loop.hpp"
+#include "daemon/scan_recorder.hpp"
 #include "drivers/system/system_clock.hpp"
 #include "pick/gripper_model.hpp"
 #include "pick/part_model.hpp"
@@ -40,17 +46,37 @@ using namespace binlight;
 // The controller's requests, passed to the runtime.
 class RuntimeControl final : public cell::ScanControl {
 public:
-    RuntimeControl(daemon::CellRuntime& runtime, daemon::CellDevices& devices) : runtime_(runtime), devices_(devices) {}
+    RuntimeControl(daemon::CellRuntime& runtime, daemon::CellDevices& devices, daemon::ScanRecorder& recorder)
+        : runtime_(runtime), devices_(devices), recorder_(recorder) {}
     bool start_scan(std::uint32_t ticket, std::uint16_t scan, int part) override {
         return runtime_.request_scan({ticket, scan, static_cast<std::int16_t>(part)});
     }
     void abort_through(std::uint32_t ticket) override { runtime_.abort_through(ticket); }
     void picked(const cell::PublishedPick& pick) override { devices_.picked(pick); }
+    std::optional<std::uint16_t> save(std::string_view label) override {
+        const std::optional<daemon::ScanRecorder::Saved> saved = recorder_.request_save(label);
+        return saved ? std::optional<std::uint16_t>(saved->scan) : std::nullopt;
+    }
 
 private:
     daemon::CellRuntime& runtime_;
     daemon::CellDevices& devices_;
+    daemon::ScanRecorder& recorder_;
 };
+
+// Where SAVE writes: the configured folder, else systemd's state
+// directory, else beside the diagnostic sockets.
+std::filesystem::path recordings_directory(const cell::CellConfig& config) {
+    if (!config.diagnostics.recordings.empty()) {
+        return config.diagnostics.recordings;
+    }
+    if (const char* state = std::getenv("STATE_DIRECTORY"); state != nullptr && *state != '\0') {
+        // systemd may list several, separated by ':'; ours is the first.
+        const std::string first(state, std::strcspn(state, ":"));
+        return std::filesystem::path(first) / "recordings";
+    }
+    return daemon::diagnostic::run_directory(config.diagnostics.run_dir) / "recordings";
+}
 
 void notify_status(const char* state) {
     sd_notifyf(0, "STATUS=%s", state);
@@ -96,17 +122,27 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     runtime_params.worker_nice = config.realtime.worker_nice;
     runtime_params.cpus = config.realtime.cpus;
     runtime_params.before_burst = [&devices](std::uint32_t ticket) { devices.before_burst(ticket); };
+    cell::ScanArchive archive(config.diagnostics.kept_scans, devices.camera().frame_bytes(), pipeline.frame_count());
+    runtime_params.archive = &archive;
     daemon::CellRuntime runtime(devices.camera(), devices.projector(), devices.lines(), clock, pipeline,
                                 runtime_params);
+    daemon::RecorderSetup recorder_setup;
+    recorder_setup.dir = recordings_directory(config);
+    recorder_setup.config = config.file;
+    recorder_setup.rig = devices.rig();
+    recorder_setup.patterns = config.patterns;
+    recorder_setup.sequence = pipeline.sequence();
+    recorder_setup.bit_depth = devices.bit_depth();
+    daemon::ScanRecorder recorder(archive, recorder_setup, parts);
 
-    RuntimeControl control(runtime, devices);
+    RuntimeControl control(runtime, devices, recorder);
     cell::ControllerParams controller_params;
     controller_params.default_wait_ms = config.cycle.default_wait_ms;
     controller_params.max_wait_ms = config.cycle.max_wait_ms;
     controller_params.disturbed_radius_mm = config.picks.disturbed_radius_mm;
     cell::Controller controller(parts, control, controller_params);
 
-    daemon::IoLoop io(config, controller, runtime, clock);
+    daemon::IoLoop io(config, controller, runtime, clock, &recorder);
     std::string error;
     if (!io.open(error)) {
         std::fprintf(stderr, "binlightd: %s\n", error.c_str());
@@ -123,6 +159,7 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     const int signal_fd = signalfd(-1, &signals, SFD_CLOEXEC);
 
     runtime.start();
+    recorder.start();
     std::thread io_thread([&io, &config] {
         if (config.realtime.fifo_priority > 0) {
             sched_param param{};
@@ -172,6 +209,7 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     io.stop();
     io_thread.join();
     runtime.stop();
+    recorder.stop();
     const daemon::LatencyHistogram& latency = io.latency();
     std::fprintf(stderr, "binlightd: %llu requests, latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us\n",
                  static_cast<unsigned long long>(latency.count()), latency.quantile_us(0.5), latency.quantile_us(0.99),

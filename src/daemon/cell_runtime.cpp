@@ -83,6 +83,8 @@ public:
         message.slot = static_cast<std::int16_t>(slot);
         message.index = k;
         message.format = info.format;
+        message.frame_id = info.frame_id;
+        message.exposed = info.timestamp;
         if (!runtime_.frames_.push(message)) {
             // Cannot happen with at most frame_slots frames in flight; counted
             // and the slot returned so the burst fails rather than leaks.
@@ -265,6 +267,9 @@ void CellRuntime::handle(const FrameMessage& message) {
         current_ = message;
         current_ok_ = true;
         pipeline_.begin();
+        if (params_.archive != nullptr) {
+            (void)params_.archive->begin();  // a scan that finds no room is not kept
+        }
         return;
     case MessageKind::frame: {
         if (current_ok_ && message.ticket == current_.ticket) {
@@ -273,6 +278,14 @@ void CellRuntime::handle(const FrameMessage& message) {
             current_ok_ = message.format == hal::PixelFormat::mono8
                               ? pipeline_.fold(message.index, {reinterpret_cast<const std::uint8_t*>(data), pixels})
                               : pipeline_.fold(message.index, {reinterpret_cast<const std::uint16_t*>(data), pixels});
+            if (current_ok_ && params_.archive != nullptr) {
+                hal::FrameInfo info;
+                info.frame_id = message.frame_id;
+                info.timestamp = message.exposed;
+                info.burst_index = message.index;
+                info.format = message.format;
+                params_.archive->keep(message.index, info, {data, slot_bytes_});
+            }
         }
         (void)free_slots_.push(message.slot);
         return;
@@ -310,6 +323,13 @@ void CellRuntime::handle(const FrameMessage& message) {
         report.fault_code = 504;
         report.pick_count = 0;
         state = cell::CellState::fault;
+    }
+    if (params_.archive != nullptr) {
+        if (state == cell::CellState::ready) {
+            params_.archive->complete(report);
+        } else {
+            params_.archive->drop();
+        }
     }
     reports_.publish();
     set_progress(message.ticket, state);

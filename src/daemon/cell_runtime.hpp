@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "cell/scan_archive.hpp"
 #include "cell/scan_pipeline.hpp"
 #include "cell/scan_report.hpp"
 #include "cell/sequencer.hpp"
@@ -53,6 +54,9 @@ struct RuntimeParams {
     // Called on the acquisition thread before each burst (the simulated
     // cell applies the robot's picks to its world there).
     std::function<void(std::uint32_t ticket)> before_burst;
+    // Where the processing worker keeps the frames of each scan for a
+    // later SAVE; null: none are kept.
+    cell::ScanArchive* archive = nullptr;
 };
 
 class CellRuntime {
@@ -99,6 +103,8 @@ private:
         hal::Nanoseconds first_exposure = 0;
         hal::Nanoseconds last_frame = 0;
         hal::PixelFormat format = hal::PixelFormat::mono8;
+        std::uint64_t frame_id = 0;  // frame: the camera's
+        hal::Nanoseconds exposed = 0;
     };
     class Sink;
 

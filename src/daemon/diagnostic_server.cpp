@@ -158,6 +158,14 @@ json status_json(const DiagnosticStatus& s) {
           {"detections", s.detections},
           {"unknown_objects", s.unknown_objects},
           {"valid_points", s.valid_points}}},
+        {"recording",
+         {{"dir", s.recording.dir},
+          {"kept_scans", s.recording.kept_scans},
+          {"requested", s.recording.requested},
+          {"written", s.recording.written},
+          {"failed", s.recording.failed},
+          {"record_left", s.recording.record_left},
+          {"last_folder", s.recording.last_folder}}},
         {"links", std::move(links)},
     };
 }
@@ -391,16 +399,38 @@ void DiagnosticServer::handle_line(Client& client, std::string_view line) {
         set_watching(client, true);
         client.watch_seq = seq;
         respond(client, reply(seq, {{"watching", true}, {"status", status_json(status_)}}));
-    } else if (cmd == "scan" || cmd == "next") {
+    } else if (cmd == "scan" || cmd == "next" || cmd == "save" || cmd == "record") {
         if (!client.control) {
             respond(client,
                     refusal(seq, "permission: " + cmd + " needs the control socket (group " + group_name_ + ")"));
             return;
         }
-        const std::string answer = source_.act(cmd == "scan" ? DiagnosticAction::scan : DiagnosticAction::next);
-        respond(client, reply(seq, {{"answer", answer}}));
+        const auto label = request.find("label");
+        const auto count = request.find("count");
+        if ((label != request.end() && !label->is_string()) ||
+            (cmd == "record" && (count == request.end() || !count->is_number_unsigned()))) {
+            respond(client, refusal(seq, cmd == "record" ? "record needs \"count\": a whole number of scans"
+                                                         : "\"label\" must be a string"));
+            return;
+        }
+        const std::string text = label != request.end() ? label->get<std::string>() : "";
+        const DiagnosticAction action = cmd == "scan"   ? DiagnosticAction::scan
+                                        : cmd == "next" ? DiagnosticAction::next
+                                        : cmd == "save" ? DiagnosticAction::save
+                                                        : DiagnosticAction::record;
+        const int scans =
+            cmd == "record" ? static_cast<int>(std::min<std::uint64_t>(count->get<std::uint64_t>(), 9999)) : 0;
+        const std::string answer = source_.act(action, text, scans);
+        json fields = {{"answer", answer}};
+        if (action == DiagnosticAction::save && answer.rfind("OK SAVE", 0) == 0) {
+            source_.status(status_);
+            fields["folder"] = status_.recording.last_folder;
+            fields["sequence"] = status_.recording.requested;
+        }
+        respond(client, reply(seq, fields));
     } else {
-        respond(client, refusal(seq, "unknown command '" + cmd + "' (status, watch, metrics, scan, next)"));
+        respond(client,
+                refusal(seq, "unknown command '" + cmd + "' (status, watch, metrics, scan, next, save, record)"));
     }
 }
 

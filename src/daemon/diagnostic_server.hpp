@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cell/scan_report.hpp"
@@ -41,6 +42,17 @@ struct LinkStatus {
     int clients = 0;
 };
 
+// Scans saved to disk (SAVE, `binlight save`, `record`, `dump`).
+struct RecordingStatus {
+    std::string dir;
+    int kept_scans = 0;           // 0: saving is off
+    std::uint64_t requested = 0;  // saves handed to the writer
+    std::uint64_t written = 0;
+    std::uint64_t failed = 0;
+    int record_left = 0;  // scans `record` will still save
+    std::string last_folder;
+};
+
 struct DiagnosticStatus {
     cell::CellState state = cell::CellState::idle;
     std::uint16_t scan = 0;  // the latest scan id, 0 before the first
@@ -56,9 +68,15 @@ struct DiagnosticStatus {
     std::uint16_t unknown_objects = 0;
     std::uint32_t valid_points = 0;
     std::vector<LinkStatus> links;
+    RecordingStatus recording;
 };
 
-enum class DiagnosticAction : std::uint8_t { scan, next };
+enum class DiagnosticAction : std::uint8_t {
+    scan,    // as the robot's SCAN
+    next,    // as the robot's NEXT, never waiting
+    save,    // as the robot's SAVE <label>
+    record,  // save each of the next `count` scans, labelled
+};
 
 // The daemon's side, called on the server's (the I/O) thread only.
 class DiagnosticSource {
@@ -66,9 +84,10 @@ public:
     virtual ~DiagnosticSource() = default;
     // Fills `out`, whose storage (links) is reused from call to call.
     virtual void status(DiagnosticStatus& out) const = 0;
-    // As if a robot had sent SCAN or NEXT (NEXT without waiting): the
+    // As if a robot had sent SCAN, NEXT (without waiting) or SAVE: the
     // robot protocol's answer line without its line end, e.g. "OK SCAN 3".
-    virtual std::string act(DiagnosticAction action) = 0;
+    // record: "OK RECORD <count>", or an ERR line.
+    virtual std::string act(DiagnosticAction action, std::string_view label, int count) = 0;
 };
 
 class DiagnosticServer {

@@ -84,8 +84,15 @@ double LatencyHistogram::quantile_us(double q) const {
     return max_us();
 }
 
-IoLoop::IoLoop(const cell::CellConfig& config, cell::Controller& controller, CellRuntime& runtime, hal::Clock& clock)
-    : config_(config), controller_(controller), runtime_(runtime), clock_(clock), links_(config.links.size()) {
+IoLoop::IoLoop(const cell::CellConfig& config, cell::Controller& controller, CellRuntime& runtime, hal::Clock& clock,
+               ScanRecorder* recorder)
+    : config_(config),
+      controller_(controller),
+      runtime_(runtime),
+      clock_(clock),
+      links_(config.links.size()),
+      recorder_(recorder),
+      kept_scans_(config.diagnostics.kept_scans) {
     std::size_t capacity = 0;
     for (std::size_t k = 0; k < links_.size(); ++k) {
         links_[k].config = config.links[k];
@@ -444,6 +451,13 @@ void IoLoop::on_runtime_event() {
                          report.fault_code == 504
                              ? "over the cycle budget"
                              : cell::burst_result_name(static_cast<cell::BurstResult>(report.fault_detail)));
+        } else if (record_left_ > 0 && report.outcome != cell::ScanOutcome::aborted && recorder_ != nullptr) {
+            // `record`: every finished scan, while the writer keeps up.
+            if (recorder_->request_save(record_label_)) {
+                --record_left_;
+            } else {
+                std::fprintf(stderr, "binlightd: record: scan %u not saved (the writer is behind)\n", report.scan);
+            }
         }
     }
     resume_parked(false);
@@ -648,6 +662,16 @@ void IoLoop::status(DiagnosticStatus& out) const {
         out.unknown_objects = report->unknown_objects;
         out.valid_points = report->valid_points;
     }
+    RecordingStatus& rec = out.recording;
+    rec.kept_scans = recorder_ != nullptr ? kept_scans_ : 0;
+    rec.record_left = record_left_;
+    if (recorder_ != nullptr) {
+        rec.dir = recorder_->dir().string();
+        rec.requested = recorder_->requested();
+        rec.written = recorder_->written();
+        rec.failed = recorder_->failed();
+        rec.last_folder = recorder_->last() ? recorder_->last()->folder.string() : "";
+    }
     out.links.resize(links_.size());
     for (std::size_t k = 0; k < links_.size(); ++k) {
         const Link& link = links_[k];
@@ -659,9 +683,25 @@ void IoLoop::status(DiagnosticStatus& out) const {
     }
 }
 
-std::string IoLoop::act(DiagnosticAction action) {
+std::string IoLoop::act(DiagnosticAction action, std::string_view label, int count) {
+    if (action == DiagnosticAction::record) {
+        if (recorder_ == nullptr || kept_scans_ == 0) {
+            return "ERR 409 STATE";
+        }
+        if (count < 0 || !valid_recording_label(label)) {
+            return "ERR 400 SYNTAX";
+        }
+        record_left_ = count;
+        record_label_ = label;
+        return "OK RECORD " + std::to_string(count);
+    }
     protocol::Request request;
-    request.command = action == DiagnosticAction::scan ? protocol::Command::scan : protocol::Command::next;
+    request.command = action == DiagnosticAction::scan   ? protocol::Command::scan
+                      : action == DiagnosticAction::next ? protocol::Command::next
+                                                         : protocol::Command::save;
+    if (action == DiagnosticAction::save && !request.label.assign(label)) {
+        return "ERR 400 SYNTAX";
+    }
     request.wait_ms = 0;  // the technician's NEXT never waits
     const cell::Controller::Answer answer = controller_.handle(request, cell::PoseStyle{}, clock_.now());
     const std::optional<protocol::ResponseLine> line =

@@ -18,6 +18,7 @@
 #include "cell/cell_config.hpp"
 #include "cell/controller.hpp"
 #include "daemon/diagnostic_server.hpp"
+#include "daemon/scan_recorder.hpp"
 #include "drivers/can/can_socket.hpp"
 #include "drivers/modbus/modbus_server.hpp"
 #include "drivers/net/tcp_socket.hpp"
@@ -53,7 +54,9 @@ private:
 
 class IoLoop final : private DiagnosticSource {
 public:
-    IoLoop(const cell::CellConfig& config, cell::Controller& controller, CellRuntime& runtime, hal::Clock& clock);
+    // `recorder` (may be null: saving off) writes what SAVE and `record` keep.
+    IoLoop(const cell::CellConfig& config, cell::Controller& controller, CellRuntime& runtime, hal::Clock& clock,
+           ScanRecorder* recorder);
     ~IoLoop();
     IoLoop(const IoLoop&) = delete;
     IoLoop& operator=(const IoLoop&) = delete;
@@ -125,7 +128,7 @@ private:
     void resume_parked(bool only_expired);
     // The diagnostic sockets' view of the cell (DiagnosticSource).
     void status(DiagnosticStatus& out) const override;
-    std::string act(DiagnosticAction action) override;
+    std::string act(DiagnosticAction action, std::string_view label, int count) override;
 
     const cell::CellConfig& config_;
     cell::Controller& controller_;
@@ -143,6 +146,10 @@ private:
     DiagnosticServer diagnostics_{*this};
     std::uint64_t scans_done_ = 0;
     std::uint64_t faults_ = 0;
+    ScanRecorder* recorder_ = nullptr;
+    int kept_scans_ = 0;
+    int record_left_ = 0;
+    std::string record_label_;
 };
 
 }  // namespace binlight::daemon

@@ -402,17 +402,7 @@ namespace {
 
 // The technician's command against the running daemon's sockets.
 std::string run_cli(const std::string& arguments) {
-    const std::string command = std::string(BINLIGHT_PATH) + " " + arguments + " 2>&1";
-    std::string out;
-    FILE* pipe = ::popen(command.c_str(), "r");
-    char buffer[4096];
-    while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) {
-        out += buffer;
-    }
-    if (pipe != nullptr) {
-        ::pclose(pipe);
-    }
-    return out;
+    return command_output(std::string(BINLIGHT_PATH) + " " + arguments);
 }
 
 TEST_F(DaemonTest, TheTechniciansCommandsSeeAndActOnTheRunningCell) {

@@ -67,7 +67,7 @@ public:
         std::lock_guard lock(mutex_);
         out = status_;
     }
-    std::string act(DiagnosticAction action) override {
+    std::string act(DiagnosticAction action, std::string_view, int) override {
         std::lock_guard lock(mutex_);
         actions_.push_back(action);
         return action == DiagnosticAction::scan ? "OK SCAN 3" : "EMPTY 7";

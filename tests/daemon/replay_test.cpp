@@ -8,6 +8,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -75,14 +76,15 @@ protected:
     }
     static void TearDownTestSuite() { fs::remove_all(captures_); }
 
-    void start(const std::vector<std::string>& extra) {
+    void start(const std::vector<std::string>& extra, const fs::path& replay = captures_) {
         char run[] = "/tmp/binlightd-run-XXXXXX";
         ASSERT_NE(::mkdtemp(run), nullptr);
+        run_dir_ = run;
         port_ = free_tcp_port();
         std::vector<std::string> args = {"--config", config_file(),
                                          "--set",    "link.0.port=" + std::to_string(port_),
                                          "--set",    "camera.driver=\"replay\"",
-                                         "--set",    "camera.replay=\"" + captures_.string() + "\"",
+                                         "--set",    "camera.replay=\"" + replay.string() + "\"",
                                          "--set",    "realtime.lock_memory=false",
                                          "--set",    "diagnostics.run_dir=\"" + std::string(run) + "\""};
 #if defined(BINLIGHT_SANITIZED)
@@ -100,6 +102,7 @@ protected:
     }
 
     static fs::path captures_;
+    fs::path run_dir_;
     int port_ = 0;
     std::unique_ptr<DaemonProcess> daemon_;
 };
@@ -209,6 +212,82 @@ TEST_F(ReplayCellTest, RefusesAPlaceWithNoCapture) {
     EXPECT_EQ(daemon_->wait_exit(60s), 1);
     EXPECT_NE(daemon_->log().find("camera.replay: "), std::string::npos) << daemon_->log();
     EXPECT_NE(daemon_->log().find("no capture there"), std::string::npos) << daemon_->log();
+}
+
+// The technician's command against the running daemon's control socket.
+std::string run_cli(const std::string& arguments) {
+    return command_output(std::string(BINLIGHT_PATH) + " " + arguments);
+}
+
+std::size_t files_in(const fs::path& folder) {
+    std::size_t n = 0;
+    for (const fs::directory_entry& e : fs::directory_iterator(folder)) {
+        n += e.is_regular_file() ? 1 : 0;
+    }
+    return n;
+}
+
+// SAVE keeps what the robot was offered; the recording replays to the
+// same pick; `dump` and `record` write the same kind of folder.
+TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
+    const fs::path recordings = captures_.parent_path() / (captures_.filename().string() + "-recordings");
+    start({"diagnostics.recordings=\"" + recordings.string() + "\""});
+    ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 120s)) << daemon_->log();
+    RobotClient robot(port_);
+    EXPECT_EQ(robot.ask("SAVE"), "ERR 409 STATE") << "nothing to save before a scan";
+    EXPECT_EQ(robot.ask("SAVE .hidden"), "ERR 400 SYNTAX");
+    EXPECT_EQ(robot.ask("SCAN"), "OK SCAN 1");
+    const std::string offered = robot.ask("NEXT " + kWaitMs, kScanWait + 5s);
+    ASSERT_TRUE(starts_with(offered, "PICK 1 1 ")) << offered;
+    EXPECT_EQ(robot.ask("SAVE missed-pick"), "OK SAVE 1");
+    EXPECT_EQ(robot.ask("SAVE again"), "ERR 409 STATE") << "the scan is already being saved";
+
+    // dump: the next scan saved, waited for, copied where the technician says.
+    const std::string control = "--socket " + (run_dir_ / "binlightd-control.sock").string();
+    EXPECT_EQ(robot.ask("SCAN"), "OK SCAN 2");
+    ASSERT_TRUE(starts_with(robot.ask("NEXT " + kWaitMs, kScanWait + 5s), "PICK 2 1 "));
+    const fs::path dumped = recordings.parent_path() / (recordings.filename().string() + "-dump");
+    const std::string dump =
+        run_cli("dump --timeout " + std::to_string(kScanWait.count()) + " --out " + dumped.string() + " " + control);
+    EXPECT_NE(dump.find("OK SAVE 2"), std::string::npos) << dump;
+    for (const char* file : {"manifest.toml", "calibration.toml", "scan.json", "detections.json", "decoded/depth.tiff",
+                             "decoded/depth.png", "decoded/cloud.ply"}) {
+        EXPECT_TRUE(fs::is_regular_file(dumped / file)) << file << "\n" << dump;
+    }
+    EXPECT_EQ(files_in(dumped / "frames"), files_in(captures_ / "scan-2" / "frames"));
+
+    // record: the next two scans, each in its own folder.
+    EXPECT_NE(run_cli("record 2 --label rec " + control).find("OK RECORD 2"), std::string::npos);
+    for (const std::string scan : {"3", "4"}) {
+        EXPECT_EQ(robot.ask("SCAN"), "OK SCAN " + scan);
+        EXPECT_TRUE(starts_with(robot.ask("NEXT " + kWaitMs, kScanWait + 5s), "PICK " + scan + " "));
+    }
+    ASSERT_EQ(daemon_->stop(), 0);  // the writer finishes what it was given
+    std::vector<fs::path> folders;
+    for (const fs::directory_entry& e : fs::directory_iterator(recordings)) {
+        folders.push_back(e.path());
+    }
+    std::sort(folders.begin(), folders.end());
+    ASSERT_EQ(folders.size(), 4U) << daemon_->log();
+    fs::path saved;
+    int recorded = 0;
+    for (const fs::path& folder : folders) {
+        const std::string name = folder.filename().string();
+        saved = name.find("-scan-1-missed-pick") != std::string::npos ? folder : saved;
+        recorded += name.find("-rec") != std::string::npos ? 1 : 0;
+    }
+    EXPECT_EQ(recorded, 2);
+    ASSERT_FALSE(saved.empty());
+
+    // The saved scan, replayed alone: the very pick the robot was offered.
+    start({}, saved);
+    ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 120s)) << daemon_->log();
+    RobotClient again(port_);
+    EXPECT_EQ(again.ask("SCAN"), "OK SCAN 1");
+    EXPECT_EQ(again.ask("NEXT " + kWaitMs, kScanWait + 5s), offered);
+    ASSERT_EQ(daemon_->stop(), 0);
+    fs::remove_all(recordings);
+    fs::remove_all(dumped);
 }
 
 }  // namespace

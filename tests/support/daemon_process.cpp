@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -237,6 +238,20 @@ bool RobotClient::closed_by_peer(std::chrono::milliseconds timeout) {
             return true;
         }
     }
+}
+
+std::string command_output(const std::string& command_line) {
+    const std::string command = command_line + " 2>&1";
+    std::string out;
+    FILE* pipe = ::popen(command.c_str(), "r");
+    char buffer[4096];
+    while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe) != nullptr) {
+        out += buffer;
+    }
+    if (pipe != nullptr) {
+        ::pclose(pipe);
+    }
+    return out;
 }
 
 }  // namespace binlight::testing

@@ -16,6 +16,9 @@ namespace binlight::testing {
 // that run in one process each).
 int free_tcp_port();
 
+// Runs a shell command line; what it printed on stdout and stderr.
+std::string command_output(const std::string& command_line);
+
 class DaemonProcess {
 public:
     // `arguments` after the program name. Starts at once.
