@@ -1,5 +1,6 @@
 #include "util/config_reader.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -26,22 +27,108 @@ std::string join(const std::vector<std::string>& items) {
     return joined;
 }
 
+std::string join_lines(const std::vector<std::string>& lines) {
+    std::string joined;
+    for (const auto& line : lines) {
+        if (!joined.empty()) {
+            joined += '\n';
+        }
+        joined += line;
+    }
+    return joined;
+}
+
 }  // namespace
 
-ConfigTable::ConfigTable(const toml::table* table, std::string file, std::string path)
-    : table_(table), file_(std::move(file)), path_(std::move(path)) {}
+ConfigError::ConfigError(const std::string& message)
+    : std::runtime_error(message), errors_(std::make_shared<const std::vector<std::string>>(1, message)) {}
+
+ConfigError::ConfigError(std::vector<std::string> lines)
+    : std::runtime_error(join_lines(lines)),
+      errors_(std::make_shared<const std::vector<std::string>>(std::move(lines))) {}
+
+void ConfigErrors::add(std::string dotted_key, std::string message, toml::source_position at) {
+    entries_.push_back({std::move(dotted_key), std::move(message), at});
+}
+
+bool ConfigErrors::has(std::string_view dotted_key) const {
+    return std::any_of(entries_.begin(), entries_.end(),
+                       [dotted_key](const Entry& entry) { return entry.dotted_key == dotted_key; });
+}
+
+std::vector<std::string> ConfigErrors::messages() const {
+    std::vector<const Entry*> order;
+    for (const Entry& entry : entries_) {
+        order.push_back(&entry);
+    }
+    // Reading follows the code's order of sections and finish() takes a
+    // table's keys alphabetically; a technician fixes the file top down.
+    std::stable_sort(order.begin(), order.end(), [](const Entry* a, const Entry* b) {
+        const bool a_placed = static_cast<bool>(a->at);
+        const bool b_placed = static_cast<bool>(b->at);
+        if (a_placed != b_placed) {
+            return a_placed;
+        }
+        return a_placed && a->at < b->at;
+    });
+    std::vector<std::string> lines;
+    for (const Entry* entry : order) {
+        lines.push_back(entry->message);
+    }
+    return lines;
+}
+
+void ConfigErrors::throw_if_any() const {
+    if (!entries_.empty()) {
+        throw ConfigError(messages());
+    }
+}
+
+ConfigTable::ConfigTable(const toml::table* table, std::string file, std::string path, ConfigErrors* errors)
+    : table_(table), file_(std::move(file)), path_(std::move(path)), errors_(errors) {}
 
 ConfigTable ConfigTable::root(const toml::table& table, std::string file) {
-    return ConfigTable(&table, std::move(file), "");
+    return ConfigTable(&table, std::move(file), "", nullptr);
+}
+
+ConfigTable ConfigTable::root(const toml::table& table, std::string file, ConfigErrors& errors) {
+    return ConfigTable(&table, std::move(file), "", &errors);
+}
+
+std::string ConfigTable::dotted(std::string_view key) const {
+    return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
 }
 
 std::string ConfigTable::where(std::string_view key) const {
-    std::string dotted = path_.empty() ? std::string(key) : path_ + "." + std::string(key);
-    return file_ + ": " + dotted;
+    return file_ + ": " + dotted(key);
+}
+
+// The key's own place in the file, else its table's; none for what the
+// file does not hold (a missing section, a --set value).
+toml::source_position ConfigTable::position(std::string_view key) const {
+    if (table_ == nullptr) {
+        return toml::source_position{};
+    }
+    if (const toml::node* node = table_->get(key)) {
+        return node->source().begin;
+    }
+    return table_->source().begin;
+}
+
+void ConfigTable::report(std::string_view key, const std::string& message) const {
+    if (errors_ == nullptr) {
+        throw ConfigError(where(key) + ": " + message);
+    }
+    errors_->add(dotted(key), where(key) + ": " + message, position(key));
 }
 
 void ConfigTable::fail(std::string_view key, const std::string& message) const {
-    throw ConfigError(where(key) + ": " + message);
+    report(key, message);
+    throw ConfigError(errors_->messages());
+}
+
+bool ConfigTable::reported(std::string_view key) const {
+    return errors_ != nullptr && errors_->has(dotted(key));
 }
 
 bool ConfigTable::has(std::string_view key) const {
@@ -56,8 +143,12 @@ const toml::node* ConfigTable::lookup(std::string_view key) {
     return table_->get(key);
 }
 
+// Each reader reports a bad key once and then returns its fallback, so that
+// what the caller goes on with is always valid.
+
 double ConfigTable::number(std::string_view key, double fallback, double min, double max) {
     const toml::node* node = lookup(key);
+    const std::string range = "[" + format_number(min) + ", " + format_number(max) + "]";
     double value = fallback;
     if (node != nullptr) {
         if (auto as_float = node->value_exact<double>()) {
@@ -65,29 +156,32 @@ double ConfigTable::number(std::string_view key, double fallback, double min, do
         } else if (auto as_int = node->value_exact<std::int64_t>()) {
             value = static_cast<double>(*as_int);
         } else {
-            fail(key, "expected a number in [" + format_number(min) + ", " + format_number(max) + "]");
+            report(key, "expected a number in " + range);
+            return fallback;
         }
     }
     if (!std::isfinite(value) || value < min || value > max) {
-        fail(key, "value " + format_number(value) + " is outside the allowed range [" + format_number(min) + ", " +
-                      format_number(max) + "]");
+        report(key, "value " + format_number(value) + " is outside the allowed range " + range);
+        return fallback;
     }
     return value;
 }
 
 std::int64_t ConfigTable::integer(std::string_view key, std::int64_t fallback, std::int64_t min, std::int64_t max) {
     const toml::node* node = lookup(key);
+    const std::string range = "[" + std::to_string(min) + ", " + std::to_string(max) + "]";
     std::int64_t value = fallback;
     if (node != nullptr) {
         auto as_int = node->value_exact<std::int64_t>();
         if (!as_int) {
-            fail(key, "expected an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+            report(key, "expected an integer in " + range);
+            return fallback;
         }
         value = *as_int;
     }
     if (value < min || value > max) {
-        fail(key, "value " + std::to_string(value) + " is outside the allowed range [" + std::to_string(min) + ", " +
-                      std::to_string(max) + "]");
+        report(key, "value " + std::to_string(value) + " is outside the allowed range " + range);
+        return fallback;
     }
     return value;
 }
@@ -99,29 +193,28 @@ bool ConfigTable::boolean(std::string_view key, bool fallback) {
     }
     auto as_bool = node->value_exact<bool>();
     if (!as_bool) {
-        fail(key, "expected true or false");
+        report(key, "expected true or false");
+        return fallback;
     }
     return *as_bool;
 }
 
 std::string ConfigTable::string(std::string_view key, std::string fallback, const std::vector<std::string>& allowed) {
     const toml::node* node = lookup(key);
-    std::string value = std::move(fallback);
+    std::string value = fallback;
     if (node != nullptr) {
         auto as_string = node->value_exact<std::string>();
         if (!as_string) {
-            fail(key, allowed.empty() ? "expected a string" : "expected one of " + join(allowed));
+            report(key, allowed.empty() ? "expected a string" : "expected one of " + join(allowed));
+            return fallback;
         }
         value = *as_string;
     }
-    if (!allowed.empty()) {
-        bool found = false;
-        for (const auto& option : allowed) {
-            found = found || option == value;
-        }
-        if (!found) {
-            fail(key, "\"" + value + "\" is not one of " + join(allowed));
-        }
+    // An absent key is checked too: a fallback outside `allowed` makes the
+    // key required.
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), value) == allowed.end()) {
+        report(key, "\"" + value + "\" is not one of " + join(allowed));
+        return fallback;
     }
     return value;
 }
@@ -133,10 +226,11 @@ std::vector<double> ConfigTable::numbers(std::string_view key, std::vector<doubl
         return fallback;
     }
     const toml::array* array = node->as_array();
-    std::string expected = "expected an array of " + std::to_string(count) + " numbers in [" + format_number(min) +
-                           ", " + format_number(max) + "]";
+    const std::string expected = "expected an array of " + std::to_string(count) + " numbers in [" +
+                                 format_number(min) + ", " + format_number(max) + "]";
     if (array == nullptr || array->size() != count) {
-        fail(key, expected);
+        report(key, expected);
+        return fallback;
     }
     std::vector<double> values;
     for (const toml::node& element : *array) {
@@ -147,7 +241,8 @@ std::vector<double> ConfigTable::numbers(std::string_view key, std::vector<doubl
             }
         }
         if (!value || !std::isfinite(*value) || *value < min || *value > max) {
-            fail(key, expected);
+            report(key, expected);
+            return fallback;
         }
         values.push_back(*value);
     }
@@ -162,13 +257,15 @@ std::vector<std::string> ConfigTable::string_list(std::string_view key, std::siz
     const std::string expected = "expected an array of at most " + std::to_string(max_count) + " strings";
     const toml::array* array = node->as_array();
     if (array == nullptr || array->size() > max_count) {
-        fail(key, expected);
+        report(key, expected);
+        return {};
     }
     std::vector<std::string> values;
     for (const toml::node& element : *array) {
         const std::optional<std::string> value = element.value_exact<std::string>();
         if (!value) {
-            fail(key, expected);
+            report(key, expected);
+            return {};
         }
         values.push_back(*value);
     }
@@ -185,13 +282,15 @@ std::vector<std::int64_t> ConfigTable::integers(std::string_view key, std::size_
     const std::string expected = "expected an array of at most " + std::to_string(max_count) + " integers in [" +
                                  std::to_string(min) + ", " + std::to_string(max) + "]";
     if (array == nullptr || array->size() > max_count) {
-        fail(key, expected);
+        report(key, expected);
+        return {};
     }
     std::vector<std::int64_t> values;
     for (const toml::node& element : *array) {
         const std::optional<std::int64_t> value = element.value_exact<std::int64_t>();
         if (!value || *value < min || *value > max) {
-            fail(key, expected);
+            report(key, expected);
+            return {};
         }
         values.push_back(*value);
     }
@@ -201,26 +300,29 @@ std::vector<std::int64_t> ConfigTable::integers(std::string_view key, std::size_
 std::vector<std::vector<double>> ConfigTable::number_rows(std::string_view key, std::size_t columns, double min,
                                                           double max) {
     const toml::node* node = lookup(key);
-    std::vector<std::vector<double>> rows;
     if (node == nullptr) {
-        return rows;
+        return {};
     }
     const std::string expected = "expected an array of [" + std::to_string(columns) + " numbers] rows, each in [" +
                                  format_number(min) + ", " + format_number(max) + "]";
     const toml::array* array = node->as_array();
     if (array == nullptr || array->empty()) {
-        fail(key, expected);
+        report(key, expected);
+        return {};
     }
+    std::vector<std::vector<double>> rows;
     for (const toml::node& row_node : *array) {
         const toml::array* row = row_node.as_array();
         if (row == nullptr || row->size() != columns) {
-            fail(key, expected);
+            report(key, expected);
+            return {};
         }
         std::vector<double> values;
         for (const toml::node& element : *row) {
             std::optional<double> value = element.value<double>();
             if (!value || !std::isfinite(*value) || *value < min || *value > max) {
-                fail(key, expected);
+                report(key, expected);
+                return {};
             }
             values.push_back(*value);
         }
@@ -239,25 +341,23 @@ std::vector<std::string> ConfigTable::strings(std::string_view key, std::vector<
         "expected an array of 1 to " + std::to_string(max_count) + " distinct strings from " + join(allowed);
     const toml::array* array = node->as_array();
     if (array == nullptr || array->empty() || array->size() > max_count) {
-        fail(key, expected);
+        report(key, expected);
+        return fallback;
     }
     std::vector<std::string> values;
     for (const toml::node& element : *array) {
         auto value = element.value_exact<std::string>();
         if (!value) {
-            fail(key, expected);
+            report(key, expected);
+            return fallback;
         }
-        bool known = false;
-        for (const auto& option : allowed) {
-            known = known || option == *value;
+        if (std::find(allowed.begin(), allowed.end(), *value) == allowed.end()) {
+            report(key, "\"" + *value + "\" is not one of " + join(allowed));
+            return fallback;
         }
-        if (!known) {
-            fail(key, "\"" + *value + "\" is not one of " + join(allowed));
-        }
-        for (const auto& earlier : values) {
-            if (earlier == *value) {
-                fail(key, "\"" + *value + "\" is listed twice");
-            }
+        if (std::find(values.begin(), values.end(), *value) != values.end()) {
+            report(key, "\"" + *value + "\" is listed twice");
+            return fallback;
         }
         values.push_back(*value);
     }
@@ -266,15 +366,12 @@ std::vector<std::string> ConfigTable::strings(std::string_view key, std::vector<
 
 ConfigTable ConfigTable::table(std::string_view key) {
     const toml::node* node = lookup(key);
-    std::string child_path = path_.empty() ? std::string(key) : path_ + "." + std::string(key);
-    if (node == nullptr) {
-        return ConfigTable(nullptr, file_, child_path);
+    const toml::table* child = node == nullptr ? nullptr : node->as_table();
+    if (node != nullptr && child == nullptr) {
+        report(key, "expected a table");
     }
-    const toml::table* child = node->as_table();
-    if (child == nullptr) {
-        fail(key, "expected a table");
-    }
-    return ConfigTable(child, file_, child_path);
+    // Absent or bad: a table of defaults.
+    return ConfigTable(child, file_, dotted(key), errors_);
 }
 
 std::vector<ConfigTable> ConfigTable::tables(std::string_view key) {
@@ -285,15 +382,16 @@ std::vector<ConfigTable> ConfigTable::tables(std::string_view key) {
     }
     const toml::array* array = node->as_array();
     if (array == nullptr) {
-        fail(key, "expected an array of tables ([[" + std::string(key) + "]])");
+        report(key, "expected an array of tables ([[" + std::string(key) + "]])");
+        return children;
     }
-    std::string base = path_.empty() ? std::string(key) : path_ + "." + std::string(key);
     for (std::size_t i = 0; i < array->size(); ++i) {
         const toml::table* child = array->get(i)->as_table();
         if (child == nullptr) {
-            fail(key, "element " + std::to_string(i) + " is not a table");
+            report(key, "element " + std::to_string(i) + " is not a table");
+            continue;
         }
-        children.emplace_back(child, file_, base + "[" + std::to_string(i) + "]");
+        children.push_back(ConfigTable(child, file_, dotted(key) + "[" + std::to_string(i) + "]", errors_));
     }
     return children;
 }
@@ -304,7 +402,7 @@ void ConfigTable::finish() const {
     }
     for (const auto& [key, node] : *table_) {
         if (read_.find(key.str()) == read_.end()) {
-            fail(key.str(), "unknown key");
+            report(key.str(), "unknown key");
         }
     }
 }

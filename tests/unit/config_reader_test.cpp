@@ -1,5 +1,6 @@
 // ConfigTable: typed, range-checked reads of TOML tables with errors that
-// name the file and the dotted key; parsing and command-line overrides.
+// name the file and the dotted key, to the first error or collecting them
+// all (ConfigErrors); parsing and command-line overrides.
 
 #include "util/config_reader.hpp"
 
@@ -245,6 +246,191 @@ TEST(ConfigTable, StringsFromAnAllowedSet) {
         EXPECT_TRUE(contains(message, std::string("cell.toml: ") + key)) << key;
         EXPECT_TRUE(contains(message, "expected an array of 1 to 2 distinct strings")) << key;
     }
+}
+
+// The lines of a ConfigError's message.
+std::vector<std::string> lines_of(const std::string& message) {
+    std::vector<std::string> lines;
+    std::size_t start = 0;
+    while (start <= message.size()) {
+        const std::size_t end = message.find('\n', start);
+        lines.push_back(message.substr(start, end == std::string::npos ? std::string::npos : end - start));
+        if (end == std::string::npos) {
+            break;
+        }
+        start = end + 1;
+    }
+    return lines;
+}
+
+TEST(ConfigErrors, EveryBadKeyIsListedOncePerLineInFileOrder) {
+    const toml::table document =
+        parse_toml_string("[camera]\ngain_db = 60\n[cycle]\nmax_wait_ms = 2.5\n[picks]\norder = \"lowest\"\n", kFile);
+    ConfigErrors errors;
+    ConfigTable root = ConfigTable::root(document, kFile, errors);
+    // Read in another order than the file's; each bad key reads as its fallback.
+    ConfigTable picks = root.table("picks");
+    EXPECT_EQ(picks.string("order", "highest", {"highest", "bin_centre", "score"}), "highest");
+    ConfigTable camera = root.table("camera");
+    EXPECT_EQ(camera.number("gain_db", 0.0, 0.0, 48.0), 0.0);
+    ConfigTable cycle = root.table("cycle");
+    EXPECT_EQ(cycle.integer("max_wait_ms", 30000, 0, 600000), 30000);
+    picks.finish();
+    camera.finish();
+    cycle.finish();
+    root.finish();
+    EXPECT_EQ(errors.size(), 3u);
+
+    const std::string message = error_of([&] { errors.throw_if_any(); });
+    const std::vector<std::string> lines = lines_of(message);
+    ASSERT_EQ(lines.size(), 3u) << message;
+    EXPECT_TRUE(contains(lines[0], "cell.toml: camera.gain_db: value 60 is outside the allowed range [0, 48]"));
+    EXPECT_TRUE(contains(lines[1], "cell.toml: cycle.max_wait_ms: expected an integer in [0, 600000]"));
+    EXPECT_TRUE(contains(lines[2],
+                         "cell.toml: picks.order: \"lowest\" is not one of \"highest\", \"bin_centre\", "
+                         "\"score\""));
+
+    // The same, one string each, for a caller that prints them its own way.
+    try {
+        errors.throw_if_any();
+        ADD_FAILURE() << "no ConfigError thrown";
+    } catch (const ConfigError& error) {
+        EXPECT_EQ(error.errors(), lines);
+    }
+}
+
+TEST(ConfigErrors, AnUnknownKeyAndABadValueInOneTable) {
+    const toml::table document =
+        parse_toml_string("[camera]\nexposure = 8000\ngain_db = -1\n[finder]\nstride = 3\n", kFile);
+    ConfigErrors errors;
+    ConfigTable root = ConfigTable::root(document, kFile, errors);
+    ConfigTable camera = root.table("camera");
+    EXPECT_EQ(camera.number("exposure_us", 8000.0, 1.0, 1e7), 8000.0);
+    EXPECT_EQ(camera.number("gain_db", 0.0, 0.0, 48.0), 0.0);
+    camera.finish();
+    ConfigTable finder = root.table("finder");
+    EXPECT_EQ(finder.integer("stride", 1, 1, 8), 3);
+    finder.finish();
+    root.finish();
+
+    const std::vector<std::string> lines = lines_of(error_of([&] { errors.throw_if_any(); }));
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0], "cell.toml: camera.exposure: unknown key");
+    EXPECT_EQ(lines[1], "cell.toml: camera.gain_db: value -1 is outside the allowed range [0, 48]");
+}
+
+TEST(ConfigErrors, ACustomCheckIsReportedAndReadingGoesOn) {
+    const toml::table document =
+        parse_toml_string("[patterns]\ncolumns = false\nrows = false\ngray_bits = 40\n", kFile);
+    ConfigErrors errors;
+    ConfigTable root = ConfigTable::root(document, kFile, errors);
+    ConfigTable patterns = root.table("patterns");
+    const bool columns = patterns.boolean("columns", true);
+    const bool rows = patterns.boolean("rows", false);
+    if (!columns && !rows) {
+        patterns.report("columns", "at least one of columns and rows must be true");
+    }
+    EXPECT_EQ(patterns.integer("gray_bits", 0, 0, 16), 0);
+    patterns.finish();
+
+    EXPECT_TRUE(patterns.reported("columns"));
+    EXPECT_TRUE(patterns.reported("gray_bits"));
+    EXPECT_FALSE(patterns.reported("rows"));
+    const std::vector<std::string> lines = lines_of(error_of([&] { errors.throw_if_any(); }));
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0], "cell.toml: patterns.columns: at least one of columns and rows must be true");
+    EXPECT_EQ(lines[1], "cell.toml: patterns.gray_bits: value 40 is outside the allowed range [0, 16]");
+}
+
+TEST(ConfigErrors, NothingToThrowForAGoodDocument) {
+    const toml::table document = parse_toml_string("[camera]\ngain_db = 6\n", kFile);
+    ConfigErrors errors;
+    ConfigTable root = ConfigTable::root(document, kFile, errors);
+    ConfigTable camera = root.table("camera");
+    EXPECT_EQ(camera.number("gain_db", 0.0, 0.0, 48.0), 6.0);
+    camera.finish();
+    root.finish();
+    EXPECT_TRUE(errors.empty());
+    EXPECT_NO_THROW(errors.throw_if_any());
+}
+
+TEST(ConfigErrors, BadStructureReadsAsDefaults) {
+    const toml::table document = parse_toml_string(
+        "camera = 3\nlinks = [{ port = 1 }, 7, { port = 99999 }]\nxyz = [1, 2]\nrows = [[1], [2, 3]]\n"
+        "cpus = [1, \"two\"]\nnames = [\"a\", 2]\naxes = [\"+z\", \"+z\"]\nflag = \"yes\"\n",
+        kFile);
+    ConfigErrors errors;
+    ConfigTable root = ConfigTable::root(document, kFile, errors);
+    ConfigTable camera = root.table("camera");  // not a table: an empty one
+    EXPECT_FALSE(camera.has("gain_db"));
+    EXPECT_EQ(camera.number("gain_db", 1.5, 0.0, 48.0), 1.5);
+    camera.finish();
+    // The element that is not a table is left out; the others keep their index.
+    std::vector<ConfigTable> links = root.tables("links");
+    ASSERT_EQ(links.size(), 2u);
+    EXPECT_EQ(links[0].integer("port", 50200, 1, 65535), 1);
+    EXPECT_EQ(links[1].integer("port", 50200, 1, 65535), 50200);
+    EXPECT_EQ(links[1].where("port"), "cell.toml: links[2].port");
+    EXPECT_EQ(root.numbers("xyz", {1.0, 2.0, 3.0}, 3, -10.0, 10.0), (std::vector<double>{1.0, 2.0, 3.0}));
+    EXPECT_TRUE(root.number_rows("rows", 2, -10.0, 10.0).empty());
+    EXPECT_TRUE(root.integers("cpus", 8, 0, 1023).empty());
+    EXPECT_TRUE(root.string_list("names", 8).empty());
+    EXPECT_EQ(root.strings("axes", {"-z"}, {"+z", "-z"}, 2), (std::vector<std::string>{"-z"}));
+    EXPECT_EQ(root.boolean("flag", true), true);
+    root.finish();
+
+    const std::vector<std::string> lines = lines_of(error_of([&] { errors.throw_if_any(); }));
+    ASSERT_EQ(lines.size(), 9u);
+    EXPECT_EQ(lines[0], "cell.toml: camera: expected a table");
+    EXPECT_EQ(lines[1], "cell.toml: links: element 1 is not a table");
+    EXPECT_TRUE(contains(lines[2], "cell.toml: links[2].port: value 99999 is outside the allowed range [1, 65535]"));
+    EXPECT_TRUE(contains(lines[3], "cell.toml: xyz: expected an array of 3 numbers in [-10, 10]"));
+    EXPECT_TRUE(contains(lines[4], "cell.toml: rows: "));
+    EXPECT_TRUE(contains(lines[5], "cell.toml: cpus: expected an array of at most 8 integers in [0, 1023]"));
+    EXPECT_TRUE(contains(lines[6], "cell.toml: names: "));
+    EXPECT_TRUE(contains(lines[7], "cell.toml: axes: \"+z\" is listed twice"));
+    EXPECT_EQ(lines[8], "cell.toml: flag: expected true or false");
+}
+
+TEST(ConfigErrors, ValuesFromOverridesComeAfterTheFilesErrors) {
+    toml::table document = parse_toml_string("[camera]\ngain_db = 60\n[cycle]\nbudget_ms = 5\n", kFile);
+    apply_override(document, "camera.exposure_us=0");
+    ConfigErrors errors;
+    ConfigTable root = ConfigTable::root(document, kFile, errors);
+    ConfigTable camera = root.table("camera");
+    camera.number("exposure_us", 8000.0, 1.0, 1e7);
+    camera.number("gain_db", 0.0, 0.0, 48.0);
+    camera.finish();
+    ConfigTable cycle = root.table("cycle");
+    cycle.number("budget_ms", 10000.0, 10.0, 600000.0);
+    cycle.finish();
+
+    const std::vector<std::string> lines = lines_of(error_of([&] { errors.throw_if_any(); }));
+    ASSERT_EQ(lines.size(), 3u);
+    EXPECT_TRUE(contains(lines[0], "camera.gain_db"));
+    EXPECT_TRUE(contains(lines[1], "cycle.budget_ms"));
+    EXPECT_TRUE(contains(lines[2], "camera.exposure_us: value 0 is outside the allowed range [1, 1e+07]"));
+}
+
+TEST(ConfigErrors, FailStopsWithEveryErrorSoFar) {
+    const toml::table document = parse_toml_string("a = 20\nb = 1\n", kFile);
+    ConfigErrors errors;
+    ConfigTable root = ConfigTable::root(document, kFile, errors);
+    root.integer("a", 0, 0, 10);
+    const std::vector<std::string> lines =
+        lines_of(error_of([&] { root.fail("b", "nothing after this can be read"); }));
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0], "cell.toml: a: value 20 is outside the allowed range [0, 10]");
+    EXPECT_EQ(lines[1], "cell.toml: b: nothing after this can be read");
+}
+
+TEST(ConfigErrors, WithoutErrorsToCollectTheFirstThrows) {
+    const toml::table document = parse_toml_string("a = 20\nb = 30\n", kFile);
+    ConfigTable root = ConfigTable::root(document, kFile);
+    EXPECT_EQ(error_of([&] { root.integer("a", 0, 0, 10); }),
+              "cell.toml: a: value 20 is outside the allowed range [0, 10]");
+    EXPECT_EQ(error_of([&] { root.report("b", "a custom check"); }), "cell.toml: b: a custom check");
+    EXPECT_FALSE(root.reported("a"));
 }
 
 TEST(ParseToml, SyntaxErrorsCarryLineAndColumn) {
