@@ -19,7 +19,7 @@ void read_devices(ConfigTable& root, const fs::path& base_dir, CellConfig& confi
     c.driver = camera.string("driver", c.driver, {"sim", "replay"});
     const std::string replay = camera.string("replay", "");
     if (c.driver == "replay" && replay.empty()) {
-        camera.fail("replay", "the replay camera needs the capture to play back");
+        camera.report("replay", "the replay camera needs the capture to play back");
     }
     c.replay = replay.empty() ? fs::path() : base_dir / replay;
     c.exposure_us = camera.number("exposure_us", c.exposure_us, 1.0, 1e7);
@@ -59,7 +59,7 @@ void read_patterns(ConfigTable& root, light::PatternSetSpec& p) {
     p.columns = patterns.boolean("columns", p.columns);
     p.rows = patterns.boolean("rows", p.rows);
     if (!p.columns && !p.rows) {
-        patterns.fail("columns", "at least one of columns and rows must be true");
+        patterns.report("columns", "at least one of columns and rows must be true");
     }
     p.gray_bits = static_cast<int>(patterns.integer("gray_bits", p.gray_bits, 0, 16));
     p.complements = patterns.boolean("complements", p.complements);
@@ -79,8 +79,10 @@ LinkType link_type_named(const std::string& name) {
     return LinkType::tcp;
 }
 
-void read_links(ConfigTable& root, std::vector<LinkConfig>& links) {
+std::vector<LinkConfig> read_links(ConfigTable& root) {
     std::vector<ConfigTable> tables = root.tables("link");
+    std::vector<LinkConfig> links;
+    std::vector<bool> ports_known;  // per link read: an IP link whose type, bind and port were good
     for (std::size_t k = 0; k < tables.size(); ++k) {
         ConfigTable& t = tables[k];
         LinkConfig link;
@@ -92,18 +94,20 @@ void read_links(ConfigTable& root, std::vector<LinkConfig>& links) {
         const bool on_ip = link.type == LinkType::tcp || link.type == LinkType::modbus_tcp;
         link.dialect = t.string("dialect", "text", {"text", "ur"}) == "ur" ? Dialect::ur : Dialect::text;
         if (!text && link.dialect == Dialect::ur) {
-            t.fail("dialect", "the UR dialect is a text dialect: tcp or serial links only");
+            t.report("dialect", "the UR dialect is a text dialect: tcp or serial links only");
         }
         link.pose_format =
             *pick::parse_pose_format(t.string("pose_format", "zyx_deg", {"zyx_deg", "xyz_deg", "quat", "rotvec"}));
+        // Before the UR dialect sets it, so that a Modbus link with both
+        // errors hears of both.
+        if (modbus && link.pose_format == pick::PoseFormat::quat) {
+            t.report("pose_format", "the Modbus map holds six pose numbers: zyx_deg, xyz_deg or rotvec");
+        }
         link.metres = t.string("units", "mm", {"mm", "m"}) == "m";
         if (link.dialect == Dialect::ur) {
             // The UR tuple is metres and a rotation vector by definition.
             link.metres = true;
             link.pose_format = pick::PoseFormat::rotvec;
-        }
-        if (modbus && link.pose_format == pick::PoseFormat::quat) {
-            t.fail("pose_format", "the Modbus map holds six pose numbers: zyx_deg, xyz_deg or rotvec");
         }
         if (on_ip) {
             link.bind = t.string("bind", link.bind);
@@ -116,8 +120,8 @@ void read_links(ConfigTable& root, std::vector<LinkConfig>& links) {
         }
         if (on_serial) {
             link.device = t.string("device", "");
-            if (link.device.empty()) {
-                t.fail("device", "a serial link needs its device, e.g. /dev/ttyS0");
+            if (link.device.empty() && !t.reported("device")) {
+                t.report("device", "a serial link needs its device, e.g. /dev/ttyS0");
             }
             link.baud = static_cast<int>(t.integer("baud", link.baud, 1200, 921600));
             link.data_bits = static_cast<int>(t.integer("data_bits", link.data_bits, 7, 8));
@@ -136,23 +140,28 @@ void read_links(ConfigTable& root, std::vector<LinkConfig>& links) {
         }
         if (link.type == LinkType::can) {
             link.interface = t.string("interface", "");
-            if (link.interface.empty()) {
-                t.fail("interface", "a CAN link needs its interface, e.g. can0");
+            if (link.interface.empty() && !t.reported("interface")) {
+                t.report("interface", "a CAN link needs its interface, e.g. can0");
             }
             link.base_id = static_cast<std::uint32_t>(t.integer("base_id", link.base_id, 0, 0x7F6));
         }
         t.finish();
-        for (const LinkConfig& other : links) {
-            if (on_ip && (other.type == LinkType::tcp || other.type == LinkType::modbus_tcp) &&
-                other.port == link.port && other.bind == link.bind) {
-                t.fail("port", "port " + std::to_string(link.port) + " is already used by link " + other.name);
+        // A bad type, bind or port reads as its default: no clash to report.
+        const bool port_known = on_ip && !t.reported("type") && !t.reported("bind") && !t.reported("port");
+        const bool device_known = on_serial && !link.device.empty();
+        for (std::size_t j = 0; j < links.size(); ++j) {
+            const LinkConfig& other = links[j];
+            if (port_known && ports_known[j] && other.port == link.port && other.bind == link.bind) {
+                t.report("port", "port " + std::to_string(link.port) + " is already used by link " + other.name);
             }
-            if (on_serial && other.device == link.device) {
-                t.fail("device", link.device + " is already used by link " + other.name);
+            if (device_known && other.device == link.device) {
+                t.report("device", link.device + " is already used by link " + other.name);
             }
         }
+        ports_known.push_back(port_known);
         links.push_back(std::move(link));
     }
+    return links;
 }
 
 void read_finder(ConfigTable& root, const fs::path& base_dir, CellConfig& config) {
@@ -225,7 +234,9 @@ CellConfig parse_cell_config(std::string_view text, const std::string& file, con
     for (const std::string& assignment : overrides) {
         apply_override(document, assignment);
     }
-    ConfigTable root = ConfigTable::root(document, file);
+    // Every bad key is collected, so that one attempt shows them all.
+    ConfigErrors errors;
+    ConfigTable root = ConfigTable::root(document, file, errors);
     CellConfig config;
     config.file = file;
     read_devices(root, base_dir, config);
@@ -234,8 +245,11 @@ CellConfig parse_cell_config(std::string_view text, const std::string& file, con
     ConfigTable cycle = root.table("cycle");
     config.cycle.budget_ms = cycle.number("budget_ms", config.cycle.budget_ms, 10.0, 600000.0);
     config.cycle.max_wait_ms = static_cast<int>(cycle.integer("max_wait_ms", config.cycle.max_wait_ms, 0, 600000));
+    // A bad max_wait_ms reads as its default, which is no bound to hold
+    // default_wait_ms to.
+    const int wait_bound = cycle.reported("max_wait_ms") ? 600000 : config.cycle.max_wait_ms;
     config.cycle.default_wait_ms =
-        static_cast<int>(cycle.integer("default_wait_ms", config.cycle.default_wait_ms, 0, config.cycle.max_wait_ms));
+        static_cast<int>(cycle.integer("default_wait_ms", config.cycle.default_wait_ms, 0, wait_bound));
     cycle.finish();
 
     ConfigTable realtime = root.table("realtime");
@@ -248,7 +262,7 @@ CellConfig parse_cell_config(std::string_view text, const std::string& file, con
     }
     realtime.finish();
 
-    read_links(root, config.links);
+    config.links = read_links(root);
 
     ConfigTable diagnostics = root.table("diagnostics");
     const std::string run_dir = diagnostics.string("run_dir", "");
@@ -259,6 +273,7 @@ CellConfig parse_cell_config(std::string_view text, const std::string& file, con
 
     read_finder(root, base_dir, config);
     root.finish();
+    errors.throw_if_any();
     return config;
 }
 

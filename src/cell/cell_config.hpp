@@ -5,6 +5,7 @@
 // sockets, where the bin stands, the part and gripper models and how parts
 // are looked for. Read strictly at start-up: every key has a default and a
 // range, unknown keys are errors, and every error names the file and key.
+// Reading goes on past a bad key, so that one ConfigError lists them all.
 // Any key can be overridden on a command line as `section.key=value`.
 
 #include <cstdint>
@@ -119,6 +120,8 @@ struct CellConfig {
 };
 
 // `overrides`: "section.key=value" assignments applied before reading.
+// Throws one ConfigError with every error in the file, one per line in file
+// order (errors in --set values last); a TOML syntax error is the only one.
 CellConfig parse_cell_config(std::string_view text, const std::string& file, const std::filesystem::path& base_dir,
                              const std::vector<std::string>& overrides = {});
 CellConfig load_cell_config(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
