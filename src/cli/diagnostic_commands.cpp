@@ -245,6 +245,12 @@ int run_config_check(const std::filesystem::path& file, const std::vector<std::s
         out << config.file << ": configuration valid: " << parts.parts.size() << " part models, " << config.links.size()
             << " links\n";
         return kExitOk;
+    } catch (const ConfigError& e) {
+        // Every error in the file, one per line.
+        for (const std::string& error : e.errors()) {
+            err << "binlight: " << error << '\n';
+        }
+        return kExitError;
     } catch (const std::exception& e) {
         err << "binlight: " << e.what() << '\n';
         return kExitError;

@@ -562,5 +562,24 @@ TEST(ConfigCheck, ABadValueNamesFileKeyAndRange) {
     EXPECT_TRUE(run.out.empty());
 }
 
+TEST(ConfigCheck, EveryErrorOnItsOwnLineInFileOrder) {
+    TempDir dir;
+    const std::string file = (dir.path() / "cell.toml").native();
+    std::ofstream(file) << "[camera]\ngain_db = 60\n\n"
+                           "[patterns]\ncolumns = false\nrows = false\n\n"
+                           "[cycle]\nbudget = 100\n\n"
+                           "[[link]]\nport = 70000\n";
+    const ChildRun run = run_binlight({"config", "check", file, "--set", "finder.stride=9"}, dir.path());
+    EXPECT_EQ(run.code, 1);
+    EXPECT_TRUE(run.out.empty()) << run.out;
+    // In the file's order, the --set value (no line in the file) last.
+    const std::string at = "binlight: " + file + ": ";
+    EXPECT_EQ(run.err, at + "camera.gain_db: value 60 is outside the allowed range [0, 48]\n" +          //
+                           at + "patterns.columns: at least one of columns and rows must be true\n" +    //
+                           at + "cycle.budget: unknown key\n" +                                          //
+                           at + "link[0].port: value 70000 is outside the allowed range [1, 65535]\n" +  //
+                           at + "finder.stride: value 9 is outside the allowed range [1, 8]\n");
+}
+
 }  // namespace
 }  // namespace binlight::daemon
