@@ -232,6 +232,12 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
     try {
         return run(config_file, overrides, check_only);
+    } catch (const ConfigError& e) {
+        // Every error of the file, each on its own line.
+        for (const std::string& line : e.errors()) {
+            std::fprintf(stderr, "binlightd: %s\n", line.c_str());
+        }
+        return 1;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "binlightd: %s\n", e.what());
         return 1;

@@ -5,6 +5,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -167,15 +168,26 @@ void ScanRecorder::loop() {
         }
         Job job;
         while (jobs_.pop(job)) {
-            write(job);
+            write(job, running_.load(std::memory_order_acquire));
             archive_.release(job.slot);
         }
     }
+    // Stopping: what was asked for is still written, as captures only (the
+    // decoded products can be made again with binlight decode / process).
+    Job job;
+    while (jobs_.pop(job)) {
+        write(job, false);
+        archive_.release(job.slot);
+    }
 }
 
-void ScanRecorder::write(const Job& job) {
+void ScanRecorder::write(const Job& job, bool products) {
     const fs::path folder(job.folder.data());
     const cell::ScanArchive::Scan& scan = archive_.scan(job.slot);
+    const auto start = std::chrono::steady_clock::now();
+    const auto seconds = [&start] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
     try {
         fs::create_directories(folder / "frames");
         capture::Manifest manifest;
@@ -203,6 +215,12 @@ void ScanRecorder::write(const Job& job) {
         capture::write_manifest(folder / "manifest.toml", manifest);
         capture::write_calibration(folder / "calibration.toml", setup_.rig);
         std::ofstream(folder / "scan.json") << scan_json(scan.report, parts_).dump(2) << '\n';
+        if (!products) {
+            written_.fetch_add(1, std::memory_order_release);
+            std::fprintf(stderr, "binlightd: scan %u saved in %s (capture only: stopping)\n", scan.report.scan,
+                         folder.string().c_str());
+            return;
+        }
 
         // What a person looks at: the frames decoded, and the parts found,
         // by the same code the offline tools run.
@@ -224,7 +242,8 @@ void ScanRecorder::write(const Job& job) {
         }
         std::ofstream(folder / "detections.json") << detections.str();
         written_.fetch_add(1, std::memory_order_release);
-        std::fprintf(stderr, "binlightd: scan %u saved in %s\n", scan.report.scan, folder.string().c_str());
+        std::fprintf(stderr, "binlightd: scan %u saved in %s (%.1f s)\n", scan.report.scan, folder.string().c_str(),
+                     seconds());
     } catch (const std::exception& e) {
         failed_.fetch_add(1, std::memory_order_release);
         std::fprintf(stderr, "binlightd: scan %u not saved in %s: %s\n", scan.report.scan, folder.string().c_str(),

@@ -72,7 +72,9 @@ private:
         std::array<char, 512> folder{};
     };
     void loop();
-    void write(const Job& job);
+    // `products`: also the decoded images and detections (skipped when
+    // stopping, to stop promptly).
+    void write(const Job& job, bool products);
 
     cell::ScanArchive& archive_;
     RecorderSetup setup_;

@@ -262,7 +262,19 @@ TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
         EXPECT_EQ(robot.ask("SCAN"), "OK SCAN " + scan);
         EXPECT_TRUE(starts_with(robot.ask("NEXT " + kWaitMs, kScanWait + 5s), "PICK " + scan + " "));
     }
-    ASSERT_EQ(daemon_->stop(), 0);  // the writer finishes what it was given
+    // The writer works at the lowest priority: wait for it.
+    const std::string look = "--socket " + (run_dir_ / "binlightd.sock").string();
+    const auto written = [&look] {
+        const std::string status = run_cli("status --json " + look);
+        const std::size_t at = status.find("\"written\":");
+        return at == std::string::npos ? -1 : std::atoi(status.c_str() + at + 10);
+    };
+    const auto deadline = std::chrono::steady_clock::now() + 2 * kScanWait;
+    while (written() < 4 && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(200ms);
+    }
+    EXPECT_EQ(written(), 4) << run_cli("status --json " + look);
+    ASSERT_EQ(daemon_->stop(), 0);
     std::vector<fs::path> folders;
     for (const fs::directory_entry& e : fs::directory_iterator(recordings)) {
         folders.push_back(e.path());
