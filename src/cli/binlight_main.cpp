@@ -4,7 +4,7 @@
 //                   [--shadow-threshold N] [--bit-threshold N] [--min-modulation N]
 //                   [--line-threshold N] [--line-fraction F] [--line-max-run N]
 //   binlight process CAPTURE [--config FILE] [--part NAME] [--json] [--png OUT.png]
-//   binlight status [--json] | watch | scan | next | save | dump | record | metrics  [--socket PATH]
+//   binlight status [--json] | watch | scan | next | save | dump | record | io | metrics  [--socket PATH]
 //   binlight config check FILE [--set section.key=value ...]
 //
 // Exit codes: 0 ok, 1 error or the daemon said no, 2 usage, 3 binlightd not
@@ -104,6 +104,13 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0, 9999));
     record_command->add_option("--label", save.label, "ends each recording's folder name");
     add_socket(record_command);
+    std::string line_action;
+    CLI::App* io_command =
+        app.add_subcommand("io", "pulse the projector trigger line, or read the ready line (control socket)");
+    io_command->add_option("action", line_action, "pulse | ready")
+        ->required()
+        ->check(CLI::IsMember({"pulse", "ready"}));
+    add_socket(io_command);
     CLI::App* metrics_command = app.add_subcommand("metrics", "the daemon's metrics in Prometheus text format");
     add_socket(metrics_command);
 
@@ -144,6 +151,9 @@ int main(int argc, char** argv) {
     }
     if (record_command->parsed()) {
         return binlight::cli::run_record(diagnostic, record_scans, save.label, std::cout, std::cerr);
+    }
+    if (io_command->parsed()) {
+        return binlight::cli::run_io(diagnostic, line_action, std::cout, std::cerr);
     }
     if (metrics_command->parsed()) {
         return binlight::cli::run_metrics(diagnostic, std::cout, std::cerr);

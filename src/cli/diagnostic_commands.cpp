@@ -297,6 +297,44 @@ int run_record(const DiagnosticOptions& options, int scans, const std::string& l
     return answer.rfind("ERR", 0) == 0 ? kExitError : kExitOk;
 }
 
+int run_io(const DiagnosticOptions& options, const std::string& action, std::ostream& out, std::ostream& err) {
+    json reply;
+    if (const int code = ask(options, diagnostic::kControlSocket, "io", reply, err, {{"label", action}});
+        code != kExitOk) {
+        return code;
+    }
+    const std::string answer = reply.value("answer", std::string());
+    if (answer.rfind("OK IO ", 0) != 0) {
+        err << "binlight: binlightd says " << answer << '\n';
+        return kExitError;
+    }
+    const auto request = std::stoull(answer.substr(6));
+    // The acquisition thread serves it between bursts: within one scan.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (std::chrono::steady_clock::now() < deadline) {
+        json status;
+        if (const int code = ask(options, diagnostic::kLookSocket, "status", status, err); code != kExitOk) {
+            return code;
+        }
+        const json& io = status["status"]["io"];
+        if (io.value("served", std::uint64_t{0}) >= request) {
+            const std::string result = io.value("status", std::string("?"));
+            if (result != "ok") {
+                err << "binlight: the " << (action == "pulse" ? "trigger pulse" : "ready line read")
+                    << " failed: " << result << '\n';
+                return kExitError;
+            }
+            out << (action == "pulse" ? std::string("trigger line pulsed")
+                                      : std::string("ready line ") + (io.value("ready", false) ? "high" : "low"))
+                << '\n';
+            return kExitOk;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    err << "binlight: the acquisition thread did not serve the request within 30 s\n";
+    return kExitError;
+}
+
 int run_metrics(const DiagnosticOptions& options, std::ostream& out, std::ostream& err) {
     json reply;
     if (const int code = ask(options, diagnostic::kLookSocket, "metrics", reply, err); code != kExitOk) {

@@ -7,6 +7,7 @@
 //   binlight save [LABEL] [--wait]             keep the latest scan as a recording
 //   binlight dump [--out DIR]                  save the latest scan, wait, copy it to DIR
 //   binlight record N [--label L]              save each of the next N scans
+//   binlight io pulse | ready                  pulse the trigger line, read the ready line
 //   binlight metrics [--socket PATH]           Prometheus text format
 //   binlight config check FILE [--set k=v ...] offline: is this configuration valid?
 //
@@ -43,6 +44,8 @@ int run_save(const DiagnosticOptions& options, const SaveOptions& save, std::ost
 // Saves each of the next `scans` finished scans; 0 stops recording.
 int run_record(const DiagnosticOptions& options, int scans, const std::string& label, std::ostream& out,
                std::ostream& err);
+// `action`: "pulse" (the trigger line) or "ready" (read the ready line).
+int run_io(const DiagnosticOptions& options, const std::string& action, std::ostream& out, std::ostream& err);
 int run_metrics(const DiagnosticOptions& options, std::ostream& out, std::ostream& err);
 int run_config_check(const std::filesystem::path& file, const std::vector<std::string>& overrides, std::ostream& out,
                      std::ostream& err);

@@ -105,6 +105,7 @@ private:
 CellRuntime::CellRuntime(hal::Camera& camera, hal::PatternProjector& projector, hal::TriggerLines& lines,
                          hal::Clock& clock, cell::ScanPipeline& pipeline, const RuntimeParams& params)
     : camera_(camera),
+      lines_(lines),
       clock_(clock),
       pipeline_(pipeline),
       params_(params),
@@ -154,6 +155,40 @@ bool CellRuntime::request_scan(const ScanRequest& request) {
     }
     ring(acquisition_bell_);
     return true;
+}
+
+std::uint32_t CellRuntime::request_line(LineAction action) {
+    const std::uint32_t number = line_requests_made_ + 1;
+    if (!line_requests_.push({number, action})) {
+        return 0;
+    }
+    line_requests_made_ = number;
+    ring(acquisition_bell_);
+    return number;
+}
+
+LineResult CellRuntime::line_result() const {
+    const std::uint64_t packed = line_result_.load(std::memory_order_acquire);
+    return {static_cast<std::uint32_t>(packed >> 16), static_cast<hal::Status>((packed >> 8) & 0xff),
+            (packed & 1) != 0};
+}
+
+void CellRuntime::serve_line_requests() {
+    LineRequest request;
+    while (line_requests_.pop(request)) {
+        hal::Status status = hal::Status::ok;
+        bool ready = false;
+        if (request.action == LineAction::pulse_trigger) {
+            status = lines_.pulse_trigger(params_.sequencer.trigger_pulse);
+        } else if (const hal::Result<bool> level = lines_.ready()) {
+            ready = *level;
+        } else {
+            status = level.error();
+        }
+        line_result_.store((static_cast<std::uint64_t>(request.number) << 16) |
+                               (static_cast<std::uint64_t>(status) << 8) | (ready ? 1U : 0U),
+                           std::memory_order_release);
+    }
 }
 
 void CellRuntime::abort_through(std::uint32_t ticket) {
@@ -211,6 +246,7 @@ void CellRuntime::acquisition_loop() {
     configure_thread(true);
     while (running_.load(std::memory_order_acquire)) {
         acquisition_beats_.fetch_add(1, std::memory_order_relaxed);
+        serve_line_requests();
         ScanRequest request;
         if (!requests_.pop(request)) {
             wait_bell(acquisition_bell_);

@@ -59,6 +59,16 @@ struct RuntimeParams {
     cell::ScanArchive* archive = nullptr;
 };
 
+// A technician's test of the trigger wiring (`binlight io`), done by the
+// acquisition thread between bursts: it owns the lines.
+enum class LineAction : std::uint8_t { pulse_trigger, read_ready };
+
+struct LineResult {
+    std::uint32_t request = 0;  // the latest request served; 0: none yet
+    hal::Status status = hal::Status::ok;
+    bool ready = false;  // read_ready: the level read
+};
+
 class CellRuntime {
 public:
     // The devices, clock and pipeline must outlive the runtime. The
@@ -76,6 +86,10 @@ public:
     bool request_scan(const ScanRequest& request);
     // Stops every scan asked for up to `ticket`.
     void abort_through(std::uint32_t ticket);
+    // The I/O thread's side of `binlight io`: the request's number (its
+    // result shows in line_result() once served), or 0 when the queue is full.
+    std::uint32_t request_line(LineAction action);
+    LineResult line_result() const;
     ScanProgress progress() const;
     // Readable when a report was published or the progress changed.
     int event_fd() const { return event_fd_; }
@@ -115,7 +129,10 @@ private:
     void signal_io();
     void configure_thread(bool acquisition);
 
+    void serve_line_requests();
+
     hal::Camera& camera_;
+    hal::TriggerLines& lines_;
     hal::Clock& clock_;
     cell::ScanPipeline& pipeline_;
     RuntimeParams params_;
@@ -124,6 +141,13 @@ private:
     std::vector<std::byte> pool_;
 
     cell::SpscRing<ScanRequest, 16> requests_;
+    struct LineRequest {
+        std::uint32_t number = 0;
+        LineAction action = LineAction::read_ready;
+    };
+    cell::SpscRing<LineRequest, 4> line_requests_;
+    std::uint32_t line_requests_made_ = 0;       // the I/O thread's
+    std::atomic<std::uint64_t> line_result_{0};  // request << 16 | status << 8 | ready
     cell::SpscRing<FrameMessage, 256> frames_;
     cell::SpscRing<std::int16_t, 256> free_slots_;
     cell::TripleBuffer<cell::ScanReport> reports_;

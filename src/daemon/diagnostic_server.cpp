@@ -166,6 +166,7 @@ json status_json(const DiagnosticStatus& s) {
           {"failed", s.recording.failed},
           {"record_left", s.recording.record_left},
           {"last_folder", s.recording.last_folder}}},
+        {"io", {{"served", s.lines.served}, {"status", s.lines.status}, {"ready", s.lines.ready}}},
         {"links", std::move(links)},
     };
 }
@@ -399,7 +400,7 @@ void DiagnosticServer::handle_line(Client& client, std::string_view line) {
         set_watching(client, true);
         client.watch_seq = seq;
         respond(client, reply(seq, {{"watching", true}, {"status", status_json(status_)}}));
-    } else if (cmd == "scan" || cmd == "next" || cmd == "save" || cmd == "record") {
+    } else if (cmd == "scan" || cmd == "next" || cmd == "save" || cmd == "record" || cmd == "io") {
         if (!client.control) {
             respond(client,
                     refusal(seq, "permission: " + cmd + " needs the control socket (group " + group_name_ + ")"));
@@ -414,10 +415,11 @@ void DiagnosticServer::handle_line(Client& client, std::string_view line) {
             return;
         }
         const std::string text = label != request.end() ? label->get<std::string>() : "";
-        const DiagnosticAction action = cmd == "scan"   ? DiagnosticAction::scan
-                                        : cmd == "next" ? DiagnosticAction::next
-                                        : cmd == "save" ? DiagnosticAction::save
-                                                        : DiagnosticAction::record;
+        const DiagnosticAction action = cmd == "scan"     ? DiagnosticAction::scan
+                                        : cmd == "next"   ? DiagnosticAction::next
+                                        : cmd == "save"   ? DiagnosticAction::save
+                                        : cmd == "record" ? DiagnosticAction::record
+                                                          : DiagnosticAction::io;
         const int scans =
             cmd == "record" ? static_cast<int>(std::min<std::uint64_t>(count->get<std::uint64_t>(), 9999)) : 0;
         const std::string answer = source_.act(action, text, scans);

@@ -53,6 +53,13 @@ struct RecordingStatus {
     std::string last_folder;
 };
 
+// The latest `binlight io` request the acquisition thread served.
+struct LineStatus {
+    std::uint32_t served = 0;
+    std::string status = "ok";  // hal::to_string
+    bool ready = false;
+};
+
 struct DiagnosticStatus {
     cell::CellState state = cell::CellState::idle;
     std::uint16_t scan = 0;  // the latest scan id, 0 before the first
@@ -69,6 +76,7 @@ struct DiagnosticStatus {
     std::uint32_t valid_points = 0;
     std::vector<LinkStatus> links;
     RecordingStatus recording;
+    LineStatus lines;
 };
 
 enum class DiagnosticAction : std::uint8_t {
@@ -76,6 +84,7 @@ enum class DiagnosticAction : std::uint8_t {
     next,    // as the robot's NEXT, never waiting
     save,    // as the robot's SAVE <label>
     record,  // save each of the next `count` scans, labelled
+    io,      // label "pulse": pulse the trigger line; "ready": read the ready line
 };
 
 // The daemon's side, called on the server's (the I/O) thread only.
@@ -86,7 +95,8 @@ public:
     virtual void status(DiagnosticStatus& out) const = 0;
     // As if a robot had sent SCAN, NEXT (without waiting) or SAVE: the
     // robot protocol's answer line without its line end, e.g. "OK SCAN 3".
-    // record: "OK RECORD <count>", or an ERR line.
+    // record: "OK RECORD <count>"; io: "OK IO <request>" (served later, see
+    // DiagnosticStatus::lines); or an ERR line.
     virtual std::string act(DiagnosticAction action, std::string_view label, int count) = 0;
 };
 

@@ -672,6 +672,10 @@ void IoLoop::status(DiagnosticStatus& out) const {
         rec.failed = recorder_->failed();
         rec.last_folder = recorder_->last() ? recorder_->last()->folder.string() : "";
     }
+    const LineResult line = runtime_.line_result();
+    out.lines.served = line.request;
+    out.lines.status = hal::to_string(line.status);
+    out.lines.ready = line.ready;
     out.links.resize(links_.size());
     for (std::size_t k = 0; k < links_.size(); ++k) {
         const Link& link = links_[k];
@@ -684,6 +688,14 @@ void IoLoop::status(DiagnosticStatus& out) const {
 }
 
 std::string IoLoop::act(DiagnosticAction action, std::string_view label, int count) {
+    if (action == DiagnosticAction::io) {
+        if (label != "pulse" && label != "ready") {
+            return "ERR 400 SYNTAX";
+        }
+        const std::uint32_t number =
+            runtime_.request_line(label == "pulse" ? LineAction::pulse_trigger : LineAction::read_ready);
+        return number == 0 ? "ERR 409 STATE" : "OK IO " + std::to_string(number);
+    }
     if (action == DiagnosticAction::record) {
         if (recorder_ == nullptr || kept_scans_ == 0) {
             return "ERR 409 STATE";

@@ -420,6 +420,12 @@ TEST_F(DaemonTest, TheTechniciansCommandsSeeAndActOnTheRunningCell) {
     const std::string metrics = run_cli("metrics " + look);
     EXPECT_NE(metrics.find("binlight_scans_total 1"), std::string::npos) << metrics;
     EXPECT_NE(metrics.find("binlight_state{state=\"READY\"} 1"), std::string::npos) << metrics;
+    // The trigger wiring, tested by the acquisition thread between scans:
+    // the simulated projector is dark after the burst, so not ready.
+    EXPECT_NE(run_cli("io ready " + look).find("control socket"), std::string::npos);
+    EXPECT_EQ(run_cli("io ready " + control), "ready line low\n");
+    EXPECT_EQ(run_cli("io pulse " + control), "trigger line pulsed\n");
+    EXPECT_NE(run_cli("io blink " + control).find("pulse"), std::string::npos) << "usage names the actions";
 }
 
 }  // namespace
