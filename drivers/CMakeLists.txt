@@ -41,5 +41,5 @@ add_library(binlight_drivers_can STATIC can/can_socket.cpp)
 target_link_libraries(binlight_drivers_can PUBLIC binlight_hal binlight_protocol)
 
 # The replay camera: captures played back through the cell.
-add_library(binlight_drivers_replay STATIC replay/replay_camera.cpp)
+add_library(binlight_drivers_replay STATIC replay/replay_camera.cpp replay/replay_overlay.cpp)
 target_link_libraries(binlight_drivers_replay PUBLIC binlight_hal binlight_capture PRIVATE opencv_core)

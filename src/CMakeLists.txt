@@ -61,6 +61,7 @@ install(TARGETS binlight RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The cell daemon: the threads, the I/O loop and the device wiring.
 add_library(binlight_daemon STATIC daemon/cell_runtime.cpp daemon/io_loop.cpp daemon/cell_devices.cpp
                             daemon/sim_cell.cpp daemon/replay_cell.cpp daemon/truth_judge.cpp daemon/scan_recorder.cpp
+                            daemon/replay_queue.cpp
                             daemon/diagnostic_server.cpp)
 target_link_libraries(binlight_daemon PUBLIC binlight_cell binlight_protocol binlight_drivers_net binlight_drivers_serial
                       binlight_drivers_modbus binlight_drivers_can binlight_drivers_replay binlight_sim

@@ -237,7 +237,7 @@ Response Controller::answer_done(const protocol::Request& request) {
     switch (book_.done(static_cast<int>(request.pick), ok)) {
     case DoneResult::accepted:
         if (ok) {
-            scans_.picked(report_->picks[request.pick - 1]);
+            scans_.picked(report_->picks[request.pick - 1], *report_);
         }
         return Response::done(static_cast<std::uint16_t>(request.pick));
     case DoneResult::repeated:

@@ -32,8 +32,8 @@ public:
     // False when the request cannot be queued.
     virtual bool start_scan(std::uint32_t ticket, std::uint16_t scan, int part) = 0;
     virtual void abort_through(std::uint32_t ticket) = 0;
-    // The robot reported this pick done and the part gone (DONE OK).
-    virtual void picked(const PublishedPick& pick) = 0;
+    // The robot reported this pick of scan `of` done and the part gone (DONE OK).
+    virtual void picked(const PublishedPick& pick, const ScanReport& of) = 0;
     // Keep the latest finished scan as a recording (SAVE): its scan id, or
     // nothing when no scan is kept to save.
     virtual std::optional<std::uint16_t> save(std::string_view label) = 0;

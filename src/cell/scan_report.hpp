@@ -54,6 +54,7 @@ struct ScanReport {
     std::uint16_t fault_code = 0;   // 503 or 504 with outcome fault
     std::uint8_t fault_detail = 0;  // the acquisition's cell::BurstResult, for the log
     std::int16_t part_filter = -1;  // the library index the scan looked for, -1: all
+    bool replayed = false;          // frames from a recording (binlight replay), not the camera
     std::uint16_t detections = 0;
     // Refused grasp candidates by pick::RejectReason (index 0 unused).
     std::array<std::uint16_t, 6> rejected{};

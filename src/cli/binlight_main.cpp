@@ -4,7 +4,7 @@
 //                   [--shadow-threshold N] [--bit-threshold N] [--min-modulation N]
 //                   [--line-threshold N] [--line-fraction F] [--line-max-run N]
 //   binlight process CAPTURE [--config FILE] [--part NAME] [--json] [--png OUT.png]
-//   binlight status [--json] | watch | scan | next | save | dump | record | io | metrics  [--socket PATH]
+//   binlight status [--json] | watch | scan | next | save | dump | record | io | replay | metrics  [--socket PATH]
 //   binlight config check FILE [--set section.key=value ...]
 //
 // Exit codes: 0 ok, 1 error or the daemon said no, 2 usage, 3 binlightd not
@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include <filesystem>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -111,6 +112,12 @@ int main(int argc, char** argv) {
         ->required()
         ->check(CLI::IsMember({"pulse", "ready"}));
     add_socket(io_command);
+    std::filesystem::path replay_capture;
+    CLI::App* replay_command = app.add_subcommand(
+        "replay", "play a recording through the running cell: the next scans see it, not the camera (control socket)");
+    replay_command->add_option("capture", replay_capture, "a capture folder, its manifest, or a folder of captures")
+        ->required();
+    add_socket(replay_command);
     CLI::App* metrics_command = app.add_subcommand("metrics", "the daemon's metrics in Prometheus text format");
     add_socket(metrics_command);
 
@@ -154,6 +161,9 @@ int main(int argc, char** argv) {
     }
     if (io_command->parsed()) {
         return binlight::cli::run_io(diagnostic, line_action, std::cout, std::cerr);
+    }
+    if (replay_command->parsed()) {
+        return binlight::cli::run_replay(diagnostic, replay_capture, std::cout, std::cerr);
     }
     if (metrics_command->parsed()) {
         return binlight::cli::run_metrics(diagnostic, std::cout, std::cerr);

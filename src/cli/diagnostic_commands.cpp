@@ -335,6 +335,45 @@ int run_io(const DiagnosticOptions& options, const std::string& action, std::ost
     return kExitError;
 }
 
+int run_replay(const DiagnosticOptions& options, const std::filesystem::path& capture, std::ostream& out,
+               std::ostream& err) {
+    json reply;
+    // The daemon runs elsewhere: it is given the whole path.
+    const std::string path = std::filesystem::absolute(capture).lexically_normal().string();
+    if (const int code = ask(options, diagnostic::kControlSocket, "replay", reply, err, {{"path", path}});
+        code != kExitOk) {
+        return code;
+    }
+    const std::string answer = reply.value("answer", std::string());
+    if (answer.rfind("OK REPLAY ", 0) != 0) {
+        err << "binlight: binlightd says " << answer << ": an earlier replay is still being loaded\n";
+        return kExitError;
+    }
+    const auto request = std::stoull(answer.substr(10));
+    // Loading every frame waits for the acquisition thread's next turn
+    // between bursts.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (std::chrono::steady_clock::now() < deadline) {
+        json status;
+        if (const int code = ask(options, diagnostic::kLookSocket, "status", status, err); code != kExitOk) {
+            return code;
+        }
+        const json& replay = status["status"]["replay"];
+        if (replay.value("served", std::uint64_t{0}) >= request) {
+            if (!replay.value("accepted", false)) {
+                err << "binlight: " << path << ": " << replay.value("message", std::string()) << '\n';
+                return kExitError;
+            }
+            const auto captures = replay.value("captures", std::uint64_t{0});
+            out << "replaying " << path << ": the next " << captures << " scan(s) see its capture(s)\n";
+            return kExitOk;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    err << "binlight: " << path << " was not loaded within 120 s\n";
+    return kExitError;
+}
+
 int run_metrics(const DiagnosticOptions& options, std::ostream& out, std::ostream& err) {
     json reply;
     if (const int code = ask(options, diagnostic::kLookSocket, "metrics", reply, err); code != kExitOk) {

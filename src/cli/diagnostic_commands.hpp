@@ -8,6 +8,7 @@
 //   binlight dump [--out DIR]                  save the latest scan, wait, copy it to DIR
 //   binlight record N [--label L]              save each of the next N scans
 //   binlight io pulse | ready                  pulse the trigger line, read the ready line
+//   binlight replay CAPTURE                    the next scans see this recording, not the camera
 //   binlight metrics [--socket PATH]           Prometheus text format
 //   binlight config check FILE [--set k=v ...] offline: is this configuration valid?
 //
@@ -46,6 +47,10 @@ int run_record(const DiagnosticOptions& options, int scans, const std::string& l
                std::ostream& err);
 // `action`: "pulse" (the trigger line) or "ready" (read the ready line).
 int run_io(const DiagnosticOptions& options, const std::string& action, std::ostream& out, std::ostream& err);
+// Plays a capture (or a folder of them) through the running cell: the next
+// scans, one per capture, see it in place of the camera.
+int run_replay(const DiagnosticOptions& options, const std::filesystem::path& capture, std::ostream& out,
+               std::ostream& err);
 int run_metrics(const DiagnosticOptions& options, std::ostream& out, std::ostream& err);
 int run_config_check(const std::filesystem::path& file, const std::vector<std::string>& overrides, std::ostream& out,
                      std::ostream& err);

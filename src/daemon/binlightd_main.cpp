@@ -33,7 +33,9 @@
 #include "daemon/cell_runtime.hpp"
 #include "daemon/diagnostic_protocol.hpp"
 #include "daemon/io_loop.hpp"
+#include "daemon/replay_queue.hpp"
 #include "daemon/scan_recorder.hpp"
+#include "drivers/replay/replay_overlay.hpp"
 #include "drivers/system/system_clock.hpp"
 #include "pick/gripper_model.hpp"
 #include "pick/part_model.hpp"
@@ -52,7 +54,13 @@ public:
         return runtime_.request_scan({ticket, scan, static_cast<std::int16_t>(part)});
     }
     void abort_through(std::uint32_t ticket) override { runtime_.abort_through(ticket); }
-    void picked(const cell::PublishedPick& pick) override { devices_.picked(pick); }
+    void picked(const cell::PublishedPick& pick, const cell::ScanReport& of) override {
+        // A pick from a replayed recording is not of the parts in front
+        // of the camera: the devices (the simulated world) never hear of it.
+        if (!of.replayed) {
+            devices_.picked(pick);
+        }
+    }
     std::optional<std::uint16_t> save(std::string_view label) override {
         const std::optional<daemon::ScanRecorder::Saved> saved = recorder_.request_save(label);
         return saved ? std::optional<std::uint16_t>(saved->scan) : std::nullopt;
@@ -124,8 +132,16 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     runtime_params.before_burst = [&devices](std::uint32_t ticket) { devices.before_burst(ticket); };
     cell::ScanArchive archive(config.diagnostics.kept_scans, devices.camera().frame_bytes(), pipeline.frame_count());
     runtime_params.archive = &archive;
-    daemon::CellRuntime runtime(devices.camera(), devices.projector(), devices.lines(), clock, pipeline,
-                                runtime_params);
+    // `binlight replay`: recordings in place of the camera, for the next scans.
+    replay::ReplayOverlay camera(devices.camera(), devices.projector(), clock);
+    daemon::ReplayQueue replays(camera, {.width = devices.rig().camera.width,
+                                         .height = devices.rig().camera.height,
+                                         .bit_depth = devices.bit_depth(),
+                                         .sequence = pipeline.sequence(),
+                                         .rig = devices.rig()});
+    runtime_params.between_bursts = [&replays] { replays.serve(); };
+    runtime_params.burst_replayed = [&camera] { return camera.replayed_last_burst(); };
+    daemon::CellRuntime runtime(camera, devices.projector(), devices.lines(), clock, pipeline, runtime_params);
     daemon::RecorderSetup recorder_setup;
     recorder_setup.dir = recordings_directory(config);
     recorder_setup.config = config.file;
@@ -142,7 +158,7 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     controller_params.disturbed_radius_mm = config.picks.disturbed_radius_mm;
     cell::Controller controller(parts, control, controller_params);
 
-    daemon::IoLoop io(config, controller, runtime, clock, &recorder);
+    daemon::IoLoop io(config, controller, runtime, clock, &recorder, &replays);
     std::string error;
     if (!io.open(error)) {
         std::fprintf(stderr, "binlightd: %s\n", error.c_str());

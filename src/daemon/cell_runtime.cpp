@@ -247,6 +247,9 @@ void CellRuntime::acquisition_loop() {
     while (running_.load(std::memory_order_acquire)) {
         acquisition_beats_.fetch_add(1, std::memory_order_relaxed);
         serve_line_requests();
+        if (params_.between_bursts) {
+            params_.between_bursts();
+        }
         ScanRequest request;
         if (!requests_.pop(request)) {
             wait_bell(acquisition_bell_);
@@ -276,6 +279,7 @@ void CellRuntime::acquisition_loop() {
         burst.kind = MessageKind::end;
         burst.first_exposure = sequencer_.first_exposure();
         burst.last_frame = sequencer_.last_frame();
+        burst.replayed = params_.burst_replayed && params_.burst_replayed();
         if (burst.result == cell::BurstResult::complete) {
             set_progress(request.ticket, cell::CellState::processing);
         }
@@ -334,6 +338,7 @@ void CellRuntime::handle(const FrameMessage& message) {
     report = cell::ScanReport{};
     report.ticket = message.ticket;
     report.scan = message.scan;
+    report.replayed = message.replayed;
     cell::CellState state = cell::CellState::ready;
     const bool aborted = [&] {
         return message.result == cell::BurstResult::aborted ||

@@ -57,6 +57,12 @@ struct RuntimeParams {
     // Where the processing worker keeps the frames of each scan for a
     // later SAVE; null: none are kept.
     cell::ScanArchive* archive = nullptr;
+    // Called on the acquisition thread at every turn of its loop, between
+    // bursts (binlight replay loads its captures there).
+    std::function<void()> between_bursts;
+    // Asked on the acquisition thread after each burst: were its frames a
+    // recording rather than the camera's?
+    std::function<bool()> burst_replayed;
 };
 
 // A technician's test of the trigger wiring (`binlight io`), done by the
@@ -117,6 +123,7 @@ private:
         hal::Nanoseconds first_exposure = 0;
         hal::Nanoseconds last_frame = 0;
         hal::PixelFormat format = hal::PixelFormat::mono8;
+        bool replayed = false;       // end: the frames were a recording
         std::uint64_t frame_id = 0;  // frame: the camera's
         hal::Nanoseconds exposed = 0;
     };

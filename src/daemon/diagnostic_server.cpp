@@ -167,6 +167,11 @@ json status_json(const DiagnosticStatus& s) {
           {"record_left", s.recording.record_left},
           {"last_folder", s.recording.last_folder}}},
         {"io", {{"served", s.lines.served}, {"status", s.lines.status}, {"ready", s.lines.ready}}},
+        {"replay",
+         {{"served", s.replay.served},
+          {"accepted", s.replay.accepted},
+          {"captures", s.replay.captures},
+          {"message", s.replay.message}}},
         {"links", std::move(links)},
     };
 }
@@ -400,18 +405,18 @@ void DiagnosticServer::handle_line(Client& client, std::string_view line) {
         set_watching(client, true);
         client.watch_seq = seq;
         respond(client, reply(seq, {{"watching", true}, {"status", status_json(status_)}}));
-    } else if (cmd == "scan" || cmd == "next" || cmd == "save" || cmd == "record" || cmd == "io") {
+    } else if (cmd == "scan" || cmd == "next" || cmd == "save" || cmd == "record" || cmd == "io" || cmd == "replay") {
         if (!client.control) {
             respond(client,
                     refusal(seq, "permission: " + cmd + " needs the control socket (group " + group_name_ + ")"));
             return;
         }
-        const auto label = request.find("label");
+        const auto label = request.find(cmd == "replay" ? "path" : "label");
         const auto count = request.find("count");
         if ((label != request.end() && !label->is_string()) ||
             (cmd == "record" && (count == request.end() || !count->is_number_unsigned()))) {
             respond(client, refusal(seq, cmd == "record" ? "record needs \"count\": a whole number of scans"
-                                                         : "\"label\" must be a string"));
+                                                         : "\"label\" and \"path\" must be strings"));
             return;
         }
         const std::string text = label != request.end() ? label->get<std::string>() : "";
@@ -419,7 +424,8 @@ void DiagnosticServer::handle_line(Client& client, std::string_view line) {
                                         : cmd == "next"   ? DiagnosticAction::next
                                         : cmd == "save"   ? DiagnosticAction::save
                                         : cmd == "record" ? DiagnosticAction::record
-                                                          : DiagnosticAction::io;
+                                        : cmd == "io"     ? DiagnosticAction::io
+                                                          : DiagnosticAction::replay;
         const int scans =
             cmd == "record" ? static_cast<int>(std::min<std::uint64_t>(count->get<std::uint64_t>(), 9999)) : 0;
         const std::string answer = source_.act(action, text, scans);

@@ -60,6 +60,14 @@ struct LineStatus {
     bool ready = false;
 };
 
+// The latest `binlight replay` request the acquisition thread served.
+struct ReplayStatus {
+    std::uint32_t served = 0;
+    bool accepted = false;
+    std::size_t captures = 0;  // accepted: the next scans that replay them
+    std::string message;       // refused: why
+};
+
 struct DiagnosticStatus {
     cell::CellState state = cell::CellState::idle;
     std::uint16_t scan = 0;  // the latest scan id, 0 before the first
@@ -77,6 +85,7 @@ struct DiagnosticStatus {
     std::vector<LinkStatus> links;
     RecordingStatus recording;
     LineStatus lines;
+    ReplayStatus replay;
 };
 
 enum class DiagnosticAction : std::uint8_t {
@@ -85,6 +94,7 @@ enum class DiagnosticAction : std::uint8_t {
     save,    // as the robot's SAVE <label>
     record,  // save each of the next `count` scans, labelled
     io,      // label "pulse": pulse the trigger line; "ready": read the ready line
+    replay,  // label: a capture or folder of captures the next scans play
 };
 
 // The daemon's side, called on the server's (the I/O) thread only.
@@ -95,8 +105,9 @@ public:
     virtual void status(DiagnosticStatus& out) const = 0;
     // As if a robot had sent SCAN, NEXT (without waiting) or SAVE: the
     // robot protocol's answer line without its line end, e.g. "OK SCAN 3".
-    // record: "OK RECORD <count>"; io: "OK IO <request>" (served later, see
-    // DiagnosticStatus::lines); or an ERR line.
+    // record: "OK RECORD <count>"; io: "OK IO <request>", replay: "OK
+    // REPLAY <request>" (served later, see DiagnosticStatus::lines and
+    // ::replay); or an ERR line.
     virtual std::string act(DiagnosticAction action, std::string_view label, int count) = 0;
 };
 

@@ -85,13 +85,14 @@ double LatencyHistogram::quantile_us(double q) const {
 }
 
 IoLoop::IoLoop(const cell::CellConfig& config, cell::Controller& controller, CellRuntime& runtime, hal::Clock& clock,
-               ScanRecorder* recorder)
+               ScanRecorder* recorder, ReplayQueue* replays)
     : config_(config),
       controller_(controller),
       runtime_(runtime),
       clock_(clock),
       links_(config.links.size()),
       recorder_(recorder),
+      replays_(replays),
       kept_scans_(config.diagnostics.kept_scans) {
     std::size_t capacity = 0;
     for (std::size_t k = 0; k < links_.size(); ++k) {
@@ -672,6 +673,13 @@ void IoLoop::status(DiagnosticStatus& out) const {
         rec.failed = recorder_->failed();
         rec.last_folder = recorder_->last() ? recorder_->last()->folder.string() : "";
     }
+    if (replays_ != nullptr) {
+        const ReplayQueue::Outcome replay = replays_->outcome();
+        out.replay.served = replay.served;
+        out.replay.accepted = replay.accepted;
+        out.replay.captures = replay.captures;
+        out.replay.message = replay.message;
+    }
     const LineResult line = runtime_.line_result();
     out.lines.served = line.request;
     out.lines.status = hal::to_string(line.status);
@@ -695,6 +703,10 @@ std::string IoLoop::act(DiagnosticAction action, std::string_view label, int cou
         const std::uint32_t number =
             runtime_.request_line(label == "pulse" ? LineAction::pulse_trigger : LineAction::read_ready);
         return number == 0 ? "ERR 409 STATE" : "OK IO " + std::to_string(number);
+    }
+    if (action == DiagnosticAction::replay) {
+        const std::uint32_t number = replays_ != nullptr ? replays_->request(label) : 0;
+        return number == 0 ? "ERR 409 STATE" : "OK REPLAY " + std::to_string(number);
     }
     if (action == DiagnosticAction::record) {
         if (recorder_ == nullptr || kept_scans_ == 0) {

@@ -18,6 +18,7 @@
 #include "cell/cell_config.hpp"
 #include "cell/controller.hpp"
 #include "daemon/diagnostic_server.hpp"
+#include "daemon/replay_queue.hpp"
 #include "daemon/scan_recorder.hpp"
 #include "drivers/can/can_socket.hpp"
 #include "drivers/modbus/modbus_server.hpp"
@@ -54,9 +55,10 @@ private:
 
 class IoLoop final : private DiagnosticSource {
 public:
-    // `recorder` (may be null: saving off) writes what SAVE and `record` keep.
+    // `recorder` (may be null: saving off) writes what SAVE and `record`
+    // keep; `replays` (may be null) takes `binlight replay`'s recordings.
     IoLoop(const cell::CellConfig& config, cell::Controller& controller, CellRuntime& runtime, hal::Clock& clock,
-           ScanRecorder* recorder);
+           ScanRecorder* recorder, ReplayQueue* replays);
     ~IoLoop();
     IoLoop(const IoLoop&) = delete;
     IoLoop& operator=(const IoLoop&) = delete;
@@ -147,6 +149,7 @@ private:
     std::uint64_t scans_done_ = 0;
     std::uint64_t faults_ = 0;
     ScanRecorder* recorder_ = nullptr;
+    ReplayQueue* replays_ = nullptr;
     int kept_scans_ = 0;
     int record_left_ = 0;
     std::string record_label_;

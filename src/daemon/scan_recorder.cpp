@@ -188,6 +188,13 @@ void ScanRecorder::write(const Job& job, bool products) {
     const auto seconds = [&start] {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     };
+    const auto cpu_seconds = [] {
+        rusage usage{};
+        ::getrusage(RUSAGE_THREAD, &usage);
+        return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+               1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+    };
+    const double cpu_start = cpu_seconds();
     try {
         fs::create_directories(folder / "frames");
         capture::Manifest manifest;
@@ -242,8 +249,8 @@ void ScanRecorder::write(const Job& job, bool products) {
         }
         std::ofstream(folder / "detections.json") << detections.str();
         written_.fetch_add(1, std::memory_order_release);
-        std::fprintf(stderr, "binlightd: scan %u saved in %s (%.1f s)\n", scan.report.scan, folder.string().c_str(),
-                     seconds());
+        std::fprintf(stderr, "binlightd: scan %u saved in %s (%.1f s, %.1f s of CPU)\n", scan.report.scan,
+                     folder.string().c_str(), seconds(), cpu_seconds() - cpu_start);
     } catch (const std::exception& e) {
         failed_.fetch_add(1, std::memory_order_release);
         std::fprintf(stderr, "binlightd: scan %u not saved in %s: %s\n", scan.report.scan, folder.string().c_str(),

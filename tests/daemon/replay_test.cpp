@@ -37,6 +37,8 @@ constexpr auto kScanWait = 240s;
 constexpr auto kScanWait = 30s;
 #endif
 const std::string kWaitMs = std::to_string(std::chrono::milliseconds(kScanWait).count());
+// Saving a scan: a second or two of CPU, at the lowest priority.
+constexpr auto kSaveWait = 10 * kScanWait;
 
 std::string config_file() {
     return std::string(BINLIGHT_SOURCE_DIR) + "/firmware_config/sim-cell.toml";
@@ -76,6 +78,7 @@ protected:
     }
     static void TearDownTestSuite() { fs::remove_all(captures_); }
 
+    // The replay cell on `replay`; with `replay` empty, the simulated cell.
     void start(const std::vector<std::string>& extra, const fs::path& replay = captures_) {
         char run[] = "/tmp/binlightd-run-XXXXXX";
         ASSERT_NE(::mkdtemp(run), nullptr);
@@ -83,10 +86,14 @@ protected:
         port_ = free_tcp_port();
         std::vector<std::string> args = {"--config", config_file(),
                                          "--set",    "link.0.port=" + std::to_string(port_),
-                                         "--set",    "camera.driver=\"replay\"",
-                                         "--set",    "camera.replay=\"" + replay.string() + "\"",
                                          "--set",    "realtime.lock_memory=false",
                                          "--set",    "diagnostics.run_dir=\"" + std::string(run) + "\""};
+        if (replay.empty()) {
+            args.insert(args.end(), {"--set", kScene.front()});
+        } else {
+            args.insert(args.end(),
+                        {"--set", "camera.driver=\"replay\"", "--set", "camera.replay=\"" + replay.string() + "\""});
+        }
 #if defined(BINLIGHT_SANITIZED)
         args.insert(args.end(), {"--set", "cycle.budget_ms=300000"});
 #endif
@@ -269,12 +276,19 @@ TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
         const std::size_t at = status.find("\"written\":");
         return at == std::string::npos ? -1 : std::atoi(status.c_str() + at + 10);
     };
-    const auto deadline = std::chrono::steady_clock::now() + 2 * kScanWait;
+    const auto deadline = std::chrono::steady_clock::now() + kSaveWait;
     while (written() < 4 && std::chrono::steady_clock::now() < deadline) {
         std::this_thread::sleep_for(200ms);
     }
     EXPECT_EQ(written(), 4) << run_cli("status --json " + look);
     ASSERT_EQ(daemon_->stop(), 0);
+    for (std::istringstream log(daemon_->log()); !log.eof();) {
+        std::string line;
+        std::getline(log, line);
+        if (line.find(" saved in ") != std::string::npos) {
+            std::fprintf(stderr, "%s\n", line.c_str());  // how long the writer took
+        }
+    }
     std::vector<fs::path> folders;
     for (const fs::directory_entry& e : fs::directory_iterator(recordings)) {
         folders.push_back(e.path());
@@ -300,6 +314,43 @@ TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
     ASSERT_EQ(daemon_->stop(), 0);
     fs::remove_all(recordings);
     fs::remove_all(dumped);
+}
+
+// `binlight replay`: a recording through the running simulated cell. The
+// next scan sees it instead of the simulated camera, gives the pick the
+// replay cell gives for it, and its DONE does not touch the world; then
+// the camera is back.
+TEST_F(ReplayCellTest, ARecordingPlaysThroughTheRunningSimulatedCell) {
+    start({}, captures_ / "scan-1");
+    ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 120s)) << daemon_->log();
+    std::string expected;
+    {
+        RobotClient robot(port_);
+        EXPECT_EQ(robot.ask("SCAN"), "OK SCAN 1");
+        expected = robot.ask("NEXT " + kWaitMs, kScanWait + 5s);
+    }
+    ASSERT_TRUE(starts_with(expected, "PICK 1 1 ")) << expected;
+    ASSERT_EQ(daemon_->stop(), 0);
+
+    start({"sim.seed=99"}, "");
+    ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 120s)) << daemon_->log();
+    const std::string control = "--socket " + (run_dir_ / "binlightd-control.sock").string();
+    const std::string refused = run_cli("replay " + (captures_ / "scan-9").string() + " " + control);
+    EXPECT_NE(refused.find("no capture there"), std::string::npos) << refused;
+    const std::string queued = run_cli("replay " + (captures_ / "scan-1").string() + " " + control);
+    EXPECT_NE(queued.find("the next 1 scan(s)"), std::string::npos) << queued;
+    RobotClient robot(port_);
+    EXPECT_EQ(robot.ask("SCAN"), "OK SCAN 1");
+    EXPECT_EQ(robot.ask("NEXT " + kWaitMs, kScanWait + 5s), expected) << "the recording, not the simulated bin";
+    EXPECT_EQ(robot.ask("DONE 1 OK"), "OK DONE 1");
+    EXPECT_EQ(robot.ask("SCAN"), "OK SCAN 2");
+    const std::string live = robot.ask("NEXT " + kWaitMs, kScanWait + 5s);
+    EXPECT_TRUE(starts_with(live, "PICK 2 1 ")) << live;
+    EXPECT_NE(live.substr(7), expected.substr(7)) << "the simulated camera again";
+    ASSERT_EQ(daemon_->stop(), 0);
+    EXPECT_NE(daemon_->log().find("sim: 0 picks held, 0 not held or wrong, 8 parts left"), std::string::npos)
+        << "the replayed pick did not reach the simulated world\n"
+        << daemon_->log();
 }
 
 }  // namespace
