@@ -242,9 +242,6 @@ Expected<Request, ErrorCode> bare(const Tokens& tokens, Request& request) {
 }  // namespace
 
 Expected<Request, ErrorCode> parse_request(std::string_view line) {
-    if (!line.empty() && line.back() == '\r') {
-        line.remove_suffix(1);
-    }
     if (line.size() > max_request_line) {
         return unexpected(ErrorCode::line);
     }

@@ -13,7 +13,8 @@ namespace binlight::protocol {
 
 inline constexpr std::size_t max_request_line = 128;
 
-// `line` is one line without its LF; a trailing CR is dropped. Errors:
+// `line` is one line as LineAssembler gives it: without its LF and the CR
+// before it. Any other CR is a byte outside printable ASCII. Errors:
 //   413 LINE     more than 128 bytes (LineAssembler reports these first)
 //   404 UNKNOWN  the first token is no command
 //   400 SYNTAX   everything else that is malformed: a byte outside printable

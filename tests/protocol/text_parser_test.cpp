@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <string>
+
+#include "protocol/line_assembler.hpp"
 
 namespace binlight::protocol {
 namespace {
@@ -143,9 +146,18 @@ TEST(TextParser, SeparatorsAndCr) {
     const Request r = parsed(" \t SCAN\t\t3   1 2 3\t4 5 6 \t");
     EXPECT_EQ(r.part.number, 3);
     EXPECT_EQ((*r.flange)[3], 4.0);
-    EXPECT_EQ(parsed("PING\r").command, Command::ping);
-    EXPECT_EQ(error_of("PING\r\r"), ErrorCode::syntax);  // only one trailing CR is the line end's
+    // The line end's CR is LineAssembler's: any CR that reaches the parser
+    // is a second one (PING CR CR LF), a byte outside printable ASCII.
+    EXPECT_EQ(error_of("PING\r"), ErrorCode::syntax);
     EXPECT_EQ(error_of("PI\rNG"), ErrorCode::syntax);
+    LineAssembler lines;
+    std::string_view input = "PING\r\r\nPING\r\n";
+    std::optional<LineAssembler::Event> event = lines.next(input);
+    ASSERT_TRUE(event && event->kind == LineAssembler::Event::Kind::line);
+    EXPECT_EQ(error_of(event->line), ErrorCode::syntax);
+    event = lines.next(input);
+    ASSERT_TRUE(event && event->kind == LineAssembler::Event::Kind::line);
+    EXPECT_EQ(parsed(event->line).command, Command::ping);
 }
 
 TEST(TextParser, NonAsciiBytesAre400) {
@@ -188,7 +200,7 @@ TEST(TextParser, BlankAndOverlongLines) {
     longest += std::string(128 - longest.size(), ' ');
     ASSERT_EQ(longest.size(), 128u);
     EXPECT_EQ(parsed(longest).label.size(), 32u);
-    EXPECT_EQ(parsed(longest + "\r").command, Command::save);
+    EXPECT_EQ(error_of(longest + "\r"), ErrorCode::line);  // LineAssembler takes the CR off first
     EXPECT_EQ(error_of(longest + " "), ErrorCode::line);
 }
 
