@@ -12,6 +12,20 @@
 
 namespace binlight::drivers {
 
+namespace {
+
+std::string peer_text(const sockaddr_storage& peer) {
+    char text[INET6_ADDRSTRLEN] = "";
+    if (peer.ss_family == AF_INET) {
+        ::inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(&peer)->sin_addr, text, sizeof text);
+    } else if (peer.ss_family == AF_INET6) {
+        ::inet_ntop(AF_INET6, &reinterpret_cast<const sockaddr_in6*>(&peer)->sin6_addr, text, sizeof text);
+    }
+    return text;
+}
+
+}  // namespace
+
 TcpStream::~TcpStream() {
     close();
 }
@@ -61,6 +75,9 @@ TcpListener::~TcpListener() {
     if (fd_ >= 0) {
         ::close(fd_);
     }
+    if (spare_fd_ >= 0) {
+        ::close(spare_fd_);
+    }
 }
 
 bool TcpListener::open(const std::string& address, int port, std::string& error) {
@@ -100,25 +117,37 @@ bool TcpListener::open(const std::string& address, int port, std::string& error)
     ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &bound_length);
     port_ = ntohs(family == AF_INET ? reinterpret_cast<sockaddr_in*>(&bound)->sin_port
                                     : reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port);
+    spare_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
     return true;
 }
 
 Accepted TcpListener::accept() {
     sockaddr_storage peer{};
     socklen_t length = sizeof peer;
+    if (spare_fd_ < 0) {
+        spare_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+    }
     const int fd = ::accept4(fd_, reinterpret_cast<sockaddr*>(&peer), &length, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) {
-        return {};
+        if ((errno != EMFILE && errno != ENFILE) || spare_fd_ < 0) {
+            return {};
+        }
+        // No descriptor for the client: refused on the spare one, so it is
+        // told at once and the backlog empties.
+        ::close(spare_fd_);
+        length = sizeof peer;
+        const int refused = ::accept4(fd_, reinterpret_cast<sockaddr*>(&peer), &length, SOCK_CLOEXEC);
+        spare_fd_ = -1;
+        if (refused < 0) {
+            return {};
+        }
+        ::close(refused);
+        spare_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+        return {-1, peer_text(peer), true};
     }
     const int one = 1;
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-    char text[INET6_ADDRSTRLEN] = "";
-    if (peer.ss_family == AF_INET) {
-        ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(&peer)->sin_addr, text, sizeof text);
-    } else if (peer.ss_family == AF_INET6) {
-        ::inet_ntop(AF_INET6, &reinterpret_cast<sockaddr_in6*>(&peer)->sin6_addr, text, sizeof text);
-    }
-    return {fd, text};
+    return {fd, peer_text(peer)};
 }
 
 }  // namespace binlight::drivers

@@ -31,6 +31,10 @@ private:
 struct Accepted {
     int fd = -1;
     std::string peer;  // the client's address, numeric
+    // fd -1 and true: a client was waiting but the process had no descriptor
+    // left for it (EMFILE, ENFILE); it was accepted on the spare one and
+    // closed at once.
+    bool out_of_descriptors = false;
 };
 
 class TcpListener {
@@ -46,12 +50,17 @@ public:
     int fd() const { return fd_; }
     int port() const { return port_; }
     // The next waiting client as a non-blocking socket with TCP_NODELAY, or
-    // fd -1 when none waits.
+    // fd -1 when none waits (or it was refused, out_of_descriptors).
     Accepted accept();
 
 private:
     int fd_ = -1;
     int port_ = 0;
+    // Kept open to be given up for a moment when the process runs out of
+    // descriptors: a client that cannot be accepted otherwise stays in the
+    // backlog and keeps the listener readable, so a level-triggered loop
+    // would wake for it without end.
+    int spare_fd_ = -1;
 };
 
 }  // namespace binlight::drivers

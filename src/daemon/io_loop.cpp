@@ -257,6 +257,11 @@ void IoLoop::accept_on(std::size_t link_index) {
     Link& link = links_[link_index];
     while (true) {
         drivers::Accepted accepted = link.listener.accept();
+        if (accepted.out_of_descriptors) {
+            std::fprintf(stderr, "binlightd: link %s: refused %s (out of file descriptors: raise LimitNOFILE)\n",
+                         link.config.name.c_str(), accepted.peer.c_str());
+            continue;
+        }
         if (accepted.fd < 0) {
             return;
         }
