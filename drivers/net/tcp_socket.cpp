@@ -147,6 +147,12 @@ Accepted TcpListener::accept() {
     }
     const int one = 1;
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    // A robot has an answer or two of at most 96 bytes on its way; a send
+    // buffer the kernel would grow to megabytes lets a client that sends and
+    // never reads be answered hundreds of thousands of times before its
+    // buffers are full and it is closed.
+    const int send_buffer = 16 * 1024;
+    ::setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &send_buffer, sizeof send_buffer);
     return {fd, peer_text(peer)};
 }
 

@@ -352,7 +352,12 @@ void IoLoop::process_input(Connection& c, std::size_t index) {
     if (c.open) {
         const hal::Nanoseconds now = clock_.now();
         c.partial_since = c.lines.has_partial() ? (c.partial_since != 0 ? c.partial_since : now) : 0;
-        update_interest(c, index);
+        // The answers to all the requests of this read in one write.
+        if (c.output_size > 0) {
+            flush(c, index);
+        } else {
+            update_interest(c, index);
+        }
     }
 }
 
@@ -368,15 +373,23 @@ void IoLoop::answer(Connection& c, std::size_t index, const protocol::Response& 
         return;
     }
     if (c.output_size + line->size > c.output.size()) {
+        flush(c, index);
+        if (!c.open) {
+            return;
+        }
+    }
+    if (c.output_size + line->size > c.output.size()) {
         // The client stopped reading: it is closed rather than let it hold
         // memory or time of the others.
         std::fprintf(stderr, "binlightd: link %s: a client that does not read was closed\n", link.config.name.c_str());
         close_connection(index);
         return;
     }
+    // Written by process_input once the requests of this read are answered:
+    // a send per answer would let one client that sends requests by the
+    // thousand hold the loop for milliseconds.
     std::memcpy(c.output.data() + c.output_size, line->bytes.data(), line->size);
     c.output_size += line->size;
-    flush(c, index);
     latency_.add(clock_.now() - c.request_start);
 }
 

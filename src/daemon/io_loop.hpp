@@ -33,7 +33,8 @@ namespace binlight::daemon {
 class CellRuntime;
 
 // Request latency, from the read that completed a request to its answer
-// written, in a fixed log-spaced histogram.
+// queued for the socket (written with the other answers to the same read),
+// in a fixed log-spaced histogram.
 class LatencyHistogram {
 public:
     static constexpr int kBuckets = 64;  // 10 per decade from 1 us
