@@ -3,13 +3,15 @@ include(GoogleTest)
 
 # One binary per area; tests run in parallel under CTest. PREFIX, if given,
 # starts every test's CTest name, so `ctest -R PREFIX` selects the area.
+# PROPERTIES, if given, are more CTest properties for every test of the binary.
 function(binlight_test name)
-  cmake_parse_arguments(ARG "" "PREFIX" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "PREFIX" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${ARG_PREFIX}"
-                       PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "BINLIGHT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+                       PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "BINLIGHT_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                                  ${ARG_PROPERTIES})
 endfunction()
 
 binlight_test(geom_test SOURCES unit/lens_test.cpp unit/pose_test.cpp LIBS binlight_geom LABELS unit)
@@ -76,6 +78,18 @@ target_compile_definitions(daemon_test PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:bin
                                                BINLIGHT_PATH="$<TARGET_FILE:binlight>"
                                                BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(daemon_test binlightd binlight)
+# binlightd against hostile clients, with a latency bound for a well-behaved
+# one: run alone, since another test scanning on the same two cores would
+# measure that test, not the daemon.
+binlight_test(hostile_test SOURCES daemon/hostile_test.cpp support/daemon_process.cpp
+              LIBS binlight_options nlohmann_json::nlohmann_json Threads::Threads
+              LABELS sim PREFIX daemon. PROPERTIES RUN_SERIAL TRUE)
+foreach(target hostile_test)
+  target_compile_definitions(${target} PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:binlightd>"
+                                               BINLIGHT_PATH="$<TARGET_FILE:binlight>"
+                                               BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${target} binlightd binlight)
+endforeach()
 # Robot-link transports against real peers: a pty pair for serial, libmodbus's
 # own client (and mbpoll when installed) for Modbus, a datagram socket pair
 # standing in for SocketCAN where the kernel has no CAN.
