@@ -84,7 +84,11 @@ add_dependencies(daemon_test binlightd binlight)
 binlight_test(hostile_test SOURCES daemon/hostile_test.cpp support/daemon_process.cpp
               LIBS binlight_options nlohmann_json::nlohmann_json Threads::Threads
               LABELS sim PREFIX daemon. PROPERTIES RUN_SERIAL TRUE)
-foreach(target hostile_test)
+# The daemon's memory over many scan cycles (BINLIGHT_SOAK_CYCLES, 10,000 by
+# default: 2 to 2.5 hours on this shared two-core machine); `ctest -L soak`.
+binlight_test(soak_test SOURCES daemon/soak_test.cpp support/daemon_process.cpp LIBS binlight_options
+              LABELS soak PREFIX daemon. PROPERTIES TIMEOUT 21600)
+foreach(target hostile_test soak_test)
   target_compile_definitions(${target} PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:binlightd>"
                                                BINLIGHT_PATH="$<TARGET_FILE:binlight>"
                                                BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,145 @@
+// binlightd's memory and descriptors over many scan cycles on the simulated
+// cell. A cycle is what a robot does for each part: SCAN, NEXT (waiting for
+// the picks), DONE. After a warm-up the daemon's resident set (VmRSS) may
+// grow by at most 1 MiB to the end, and it holds as many descriptors.
+//
+// BINLIGHT_SOAK_CYCLES sets the number of cycles (10,000 by default; scan
+// ids wrap at 9999 on the way). The scans are real bursts through the whole
+// pipeline, made cheaper by the scene: four parts, and a 960 x 768 camera
+// (0.5 mm per pixel at the floor) instead of 1280 x 1024.
+
+#include <gtest/gtest.h>
+
+#include <dirent.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "support/daemon_process.hpp"
+
+namespace binlight::testing {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+constexpr long kMaxGrowthKiB = 1024;
+
+std::string run_directory() {
+    char pattern[] = "/tmp/binlightd-run-XXXXXX";
+    return ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
+}
+
+int soak_cycles() {
+    const char* text = std::getenv("BINLIGHT_SOAK_CYCLES");
+    if (text == nullptr || *text == '\0') {
+        return 10000;
+    }
+    char* end = nullptr;
+    const long cycles = std::strtol(text, &end, 10);
+    return *end == '\0' && cycles >= 1 && cycles <= 10'000'000 ? static_cast<int>(cycles) : -1;
+}
+
+// VmRSS of the process, KiB; -1 if it cannot be read.
+long resident_kib(pid_t pid) {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(in, line);) {
+        if (line.rfind("VmRSS:", 0) == 0) {
+            return std::strtol(line.c_str() + 6, nullptr, 10);
+        }
+    }
+    return -1;
+}
+
+// Open descriptors of the process; -1 if they cannot be listed.
+int descriptors(pid_t pid) {
+    DIR* dir = ::opendir(("/proc/" + std::to_string(pid) + "/fd").c_str());
+    if (dir == nullptr) {
+        return -1;
+    }
+    int count = 0;
+    while (const dirent* entry = ::readdir(dir)) {
+        count += entry->d_name[0] != '.' ? 1 : 0;
+    }
+    ::closedir(dir);
+    return count;
+}
+
+bool starts_with(const std::string& text, const std::string& prefix) {
+    return text.rfind(prefix, 0) == 0;
+}
+
+TEST(DaemonSoak, MemoryAndDescriptorsStayFlatOverManyScanCycles) {
+    const int cycles = soak_cycles();
+    ASSERT_GT(cycles, 0) << "BINLIGHT_SOAK_CYCLES must be a whole number from 1";
+    // Long enough for every buffer to be touched and the allocator to settle.
+    const int warm_up = std::max(1, std::min(100, cycles / 10));
+    const int port = free_tcp_port();
+    // DONE FAIL keeps the pile as it is (a held part leaves the bin, which
+    // would be empty after four cycles); worker_nice 0 lets the renderer
+    // keep up on a shared machine.
+    DaemonProcess daemon(
+        BINLIGHTD_PATH,
+        {"--config", std::string(BINLIGHT_SOURCE_DIR) + "/firmware_config/sim-cell.toml", "--set",
+         "link.0.port=" + std::to_string(port), "--set",
+         R"(sim.set=["pile.count=4", "camera.width=960", "camera.height=768"])", "--set", "realtime.lock_memory=false",
+         "--set", "realtime.worker_nice=0", "--set", "diagnostics.run_dir=\"" + run_directory() + "\""});
+    ASSERT_TRUE(daemon.wait_for_notification("READY=1", 60s)) << daemon.log();
+    RobotClient robot(port);
+    ASSERT_TRUE(robot.connected());
+
+    long warm_kib = -1;
+    int warm_descriptors = -1;
+    long peak_kib = 0;
+    int picks = 0;
+    const Clock::time_point started = Clock::now();
+    for (int n = 1; n <= cycles; ++n) {
+        const std::string scan = std::to_string((n - 1) % 9999 + 1);
+        const std::string started_scan = robot.ask("SCAN");
+        ASSERT_EQ(started_scan, "OK SCAN " + scan) << "cycle " << n;
+        const std::string next = robot.ask("NEXT 30000", 35s);
+        if (starts_with(next, "PICK " + scan + " 1 ")) {
+            ++picks;
+            ASSERT_EQ(robot.ask("DONE 1 FAIL"), "OK DONE 1") << "cycle " << n;
+        } else {
+            // Sensor noise may leave no pick in a scan now and then; anything
+            // else is wrong.
+            ASSERT_TRUE(starts_with(next, "NONE " + scan + " ") || next == "EMPTY " + scan)
+                << "cycle " << n << ": " << next;
+        }
+        if (n == warm_up) {
+            warm_kib = resident_kib(daemon.pid());
+            warm_descriptors = descriptors(daemon.pid());
+        }
+        if (n % std::max(1, cycles / 10) == 0 || n == cycles) {
+            const long kib = resident_kib(daemon.pid());
+            peak_kib = std::max(peak_kib, kib);
+            std::printf("cycle %d: VmRSS %ld KiB, %.2f s per cycle so far\n", n, kib,
+                        std::chrono::duration<double>(Clock::now() - started).count() / n);
+            std::fflush(stdout);
+        }
+    }
+    const long end_kib = resident_kib(daemon.pid());
+    const int end_descriptors = descriptors(daemon.pid());
+    const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
+    std::printf(
+        "%d cycles in %.0f s (%.3f s each), %d with a pick; VmRSS after %d warm-up cycles %ld KiB, at the "
+        "end %ld KiB (%+ld KiB), peak sampled %ld KiB; %d descriptors, %d at the end\n",
+        cycles, seconds, seconds / cycles, picks, warm_up, warm_kib, end_kib, end_kib - warm_kib, peak_kib,
+        warm_descriptors, end_descriptors);
+    ASSERT_GT(warm_kib, 0);
+    EXPECT_LE(end_kib - warm_kib, kMaxGrowthKiB) << "resident memory grew";
+    EXPECT_EQ(end_descriptors, warm_descriptors) << "descriptors leaked";
+    EXPECT_GE(picks, cycles * 9 / 10) << "most scans of an unchanged pile of four offer a pick";
+    EXPECT_EQ(daemon.stop(), 0) << daemon.log();
+}
+
+}  // namespace
+}  // namespace binlight::testing
