@@ -3,13 +3,15 @@ include(GoogleTest)
 
 # One binary per area; tests run in parallel under CTest. PREFIX, if given,
 # starts every test's CTest name, so `ctest -R PREFIX` selects the area.
+# PROPERTIES, if given, are more CTest properties for every test of the binary.
 function(binlight_test name)
-  cmake_parse_arguments(ARG "" "PREFIX" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "PREFIX" "SOURCES;LIBS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${ARG_PREFIX}"
-                       PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "BINLIGHT_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+                       PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "BINLIGHT_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                                  ${ARG_PROPERTIES})
 endfunction()
 
 binlight_test(geom_test SOURCES unit/lens_test.cpp unit/pose_test.cpp LIBS binlight_geom LABELS unit)
@@ -84,6 +86,22 @@ target_compile_definitions(replay_cell_test PRIVATE BINLIGHTD_PATH="$<TARGET_FIL
                                                     BINLIGHT_PATH="$<TARGET_FILE:binlight>"
                                                     BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(replay_cell_test binlightd binlight)
+# binlightd against hostile clients, with a latency bound for a well-behaved
+# one: run alone, since another test scanning on the same two cores would
+# measure that test, not the daemon.
+binlight_test(hostile_test SOURCES daemon/hostile_test.cpp support/daemon_process.cpp
+              LIBS binlight_options nlohmann_json::nlohmann_json Threads::Threads
+              LABELS sim PREFIX daemon. PROPERTIES RUN_SERIAL TRUE)
+# The daemon's memory over many scan cycles (BINLIGHT_SOAK_CYCLES, 10,000 by
+# default: 2 to 2.5 hours on this shared two-core machine); `ctest -L soak`.
+binlight_test(soak_test SOURCES daemon/soak_test.cpp support/daemon_process.cpp LIBS binlight_options
+              LABELS soak PREFIX daemon. PROPERTIES TIMEOUT 21600)
+foreach(target hostile_test soak_test)
+  target_compile_definitions(${target} PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:binlightd>"
+                                               BINLIGHT_PATH="$<TARGET_FILE:binlight>"
+                                               BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${target} binlightd binlight)
+endforeach()
 # Robot-link transports against real peers: a pty pair for serial, libmodbus's
 # own client (and mbpoll when installed) for Modbus, a datagram socket pair
 # standing in for SocketCAN where the kernel has no CAN.
