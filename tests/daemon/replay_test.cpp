@@ -95,7 +95,8 @@ protected:
                         {"--set", "camera.driver=\"replay\"", "--set", "camera.replay=\"" + replay.string() + "\""});
         }
 #if defined(BINLIGHT_SANITIZED)
-        args.insert(args.end(), {"--set", "cycle.budget_ms=300000"});
+        // Sanitized scans take minutes: the budget and NEXT's longest wait with them.
+        args.insert(args.end(), {"--set", "cycle.budget_ms=300000", "--set", "cycle.max_wait_ms=300000"});
 #endif
         for (const std::string& e : extra) {
             args.insert(args.end(), {"--set", e});
