@@ -35,6 +35,18 @@ struct CameraInfo {
     int sensor_height = 0;
 };
 
+// The FrameInfo of a frame taken at `settings`, for a driver to fill in.
+inline FrameInfo describe_frame(const CameraSettings& settings, std::uint64_t frame_id, Nanoseconds timestamp,
+                                std::uint32_t burst_index) {
+    return {.frame_id = frame_id,
+            .timestamp = timestamp,
+            .burst_index = burst_index,
+            .width = settings.width,
+            .height = settings.height,
+            .stride = static_cast<std::size_t>(settings.width) * bytes_per_pixel(settings.format),
+            .format = settings.format};
+}
+
 class Camera {
 public:
     virtual ~Camera() = default;

@@ -166,14 +166,7 @@ void ReplayCamera::expose() {
     }
     const std::uint32_t slot = exposed_++;
     exposed_pattern_[slot] = pattern;
-    hal::FrameInfo& info = exposed_info_[slot];
-    info.frame_id = next_frame_id_++;
-    info.timestamp = clock_.now();
-    info.burst_index = slot;
-    info.width = settings_.width;
-    info.height = settings_.height;
-    info.stride = static_cast<std::size_t>(settings_.width) * hal::bytes_per_pixel(settings_.format);
-    info.format = settings_.format;
+    exposed_info_[slot] = hal::describe_frame(settings_, next_frame_id_++, clock_.now(), slot);
 }
 
 hal::Result<hal::FrameInfo> ReplayCamera::receive(hal::FrameBuffer buffer, hal::Nanoseconds deadline) {

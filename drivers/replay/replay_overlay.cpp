@@ -39,16 +39,7 @@ hal::Result<hal::FrameInfo> ReplayOverlay::receive(hal::FrameBuffer buffer, hal:
         return hal::failure(hal::Status::timeout);
     }
     std::memcpy(buffer.data, captures_[playing_].frames.data() + pattern * bytes, bytes);
-    const hal::CameraSettings s = settings();
-    hal::FrameInfo info;
-    info.frame_id = next_frame_id_++;
-    info.timestamp = clock_.now();
-    info.burst_index = delivered_++;
-    info.width = s.width;
-    info.height = s.height;
-    info.stride = static_cast<std::size_t>(s.width) * hal::bytes_per_pixel(s.format);
-    info.format = s.format;
-    return info;
+    return hal::describe_frame(settings(), next_frame_id_++, clock_.now(), delivered_++);
 }
 
 void ReplayOverlay::disarm() {

@@ -140,13 +140,7 @@ void SimCamera::expose() {
     }
     const std::uint32_t slot = exposed_++;
     hal::FrameInfo& info = slot_info_[slot];
-    info.frame_id = next_frame_id_++;
-    info.timestamp = clock_.now();
-    info.burst_index = slot;
-    info.width = settings_.width;
-    info.height = settings_.height;
-    info.stride = static_cast<std::size_t>(settings_.width) * hal::bytes_per_pixel(settings_.format);
-    info.format = settings_.format;
+    info = hal::describe_frame(settings_, next_frame_id_++, clock_.now(), slot);
 
     const double scale =
         settings_.exposure_us / world_.scene().timing.exposure_us * std::pow(10.0, settings_.gain_db / 20.0);

@@ -730,7 +730,7 @@ std::string IoLoop::act(DiagnosticAction action, std::string_view label, int cou
         if (recorder_ == nullptr || kept_scans_ == 0) {
             return "ERR 409 STATE";
         }
-        if (count < 0 || !valid_recording_label(label)) {
+        if (count < 0 || !protocol::valid_save_label(label)) {
             return "ERR 400 SYNTAX";
         }
         record_left_ = count;
@@ -741,7 +741,7 @@ std::string IoLoop::act(DiagnosticAction action, std::string_view label, int cou
     request.command = action == DiagnosticAction::scan   ? protocol::Command::scan
                       : action == DiagnosticAction::next ? protocol::Command::next
                                                          : protocol::Command::save;
-    if (action == DiagnosticAction::save && !request.label.assign(label)) {
+    if (action == DiagnosticAction::save && (!protocol::valid_save_label(label) || !request.label.assign(label))) {
         return "ERR 400 SYNTAX";
     }
     request.wait_ms = 0;  // the technician's NEXT never waits

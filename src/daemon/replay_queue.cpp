@@ -71,8 +71,11 @@ ReplayQueue::Outcome ReplayQueue::outcome() const {
     o.served = static_cast<std::uint32_t>(word >> 32);
     o.accepted = (word & 1) != 0;
     o.captures = static_cast<std::size_t>((word >> 1) & 0x7fffffff);
-    // The message is not rewritten until the I/O thread asks again.
-    o.message = message_.data();
+    // The acquisition thread writes the message only while a request is
+    // outstanding; once it has served the latest one the message stays put.
+    if (o.served == made_) {
+        o.message = message_.data();
+    }
     return o;
 }
 

@@ -40,7 +40,7 @@ public:
         std::uint32_t served = 0;  // the latest request served
         bool accepted = false;
         std::size_t captures = 0;  // accepted: how many will play
-        std::string message;       // refused: why
+        std::string message;       // refused: why (empty while a newer request is being served)
     };
     // I/O thread.
     Outcome outcome() const;
@@ -59,7 +59,7 @@ private:
     cell::SpscRing<Request, 2> requests_;
     std::uint32_t made_ = 0;                // I/O thread
     std::atomic<std::uint64_t> served_{0};  // number << 32 | captures << 1 | accepted
-    std::array<char, 512> message_{};       // written before served_, read after it
+    std::array<char, 512> message_{};       // written before served_, read only when made_ is served
 };
 
 }  // namespace binlight::daemon

@@ -18,6 +18,7 @@
 #include "capture/capture.hpp"
 #include "cli/decode_command.hpp"
 #include "cli/process_command.hpp"
+#include "protocol/request.hpp"
 
 namespace binlight::daemon {
 
@@ -81,20 +82,6 @@ nlohmann::json scan_json(const cell::ScanReport& r, const pick::PartLibrary& par
 
 }  // namespace
 
-bool valid_recording_label(std::string_view label) {
-    if (label.size() > 32 || (!label.empty() && label.front() == '.')) {
-        return false;
-    }
-    for (const char c : label) {
-        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-                        c == '-' || c == '.';
-        if (!ok) {
-            return false;
-        }
-    }
-    return true;
-}
-
 ScanRecorder::ScanRecorder(cell::ScanArchive& archive, const RecorderSetup& setup, const pick::PartLibrary& parts)
     : archive_(archive), setup_(setup), parts_(parts), bell_(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC)) {
     if (bell_ < 0) {
@@ -123,7 +110,7 @@ void ScanRecorder::stop() {
 }
 
 std::optional<ScanRecorder::Saved> ScanRecorder::request_save(std::string_view label) {
-    if (!valid_recording_label(label)) {
+    if (!protocol::valid_save_label(label)) {
         return std::nullopt;
     }
     const std::optional<int> slot = archive_.claim_latest();

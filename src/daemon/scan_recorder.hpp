@@ -56,7 +56,7 @@ public:
     };
     // I/O thread: hands the latest kept scan to the writer. Nothing when no
     // complete scan is kept (none yet, already being written, or recording
-    // is off) or the writer's queue is full. `label` may be empty.
+    // is off), the writer's queue is full, or `label` is not a valid SAVE label.
     std::optional<Saved> request_save(std::string_view label);
 
     // I/O thread: the latest save handed to the writer.
@@ -88,9 +88,5 @@ private:
     int bell_ = -1;
     std::thread thread_;
 };
-
-// True when `label` may name a recording: 0..32 of [A-Za-z0-9_.-], not
-// starting with '.' (as the robot protocol's SAVE takes them).
-bool valid_recording_label(std::string_view label);
 
 }  // namespace binlight::daemon

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string_view>
 
 #include "protocol/fixed_string.hpp"
 
@@ -31,6 +32,10 @@ inline constexpr std::size_t max_save_label = 32;
 
 using PartName = FixedString<max_part_name>;
 using SaveLabel = FixedString<max_save_label>;
+
+// A SAVE label names a folder in the recordings: at most 32 of
+// [A-Za-z0-9_.-], not starting with '.'; empty is allowed (no label).
+bool valid_save_label(std::string_view label);
 
 // "Wherever a request takes a part, either [name or number] is accepted":
 // at most one of the two is set; neither when the request named no part.

@@ -130,17 +130,8 @@ bool parse_part(std::string_view token, PartRef& part) {
     return part.name.assign(token);
 }
 
-// The label names a folder in the recordings: no '/', no leading '.'.
 bool parse_label(std::string_view token, SaveLabel& label) {
-    if (token[0] == '.') {
-        return false;
-    }
-    for (char c : token) {
-        if (!is_word_char(c)) {
-            return false;
-        }
-    }
-    return label.assign(token);
+    return valid_save_label(token) && label.assign(token);
 }
 
 bool parse_pose(const Tokens& tokens, std::size_t first, FlangePose& pose) {
@@ -240,6 +231,18 @@ Expected<Request, ErrorCode> bare(const Tokens& tokens, Request& request) {
 }
 
 }  // namespace
+
+bool valid_save_label(std::string_view label) {
+    if (label.size() > max_save_label || (!label.empty() && label.front() == '.')) {
+        return false;
+    }
+    for (const char c : label) {
+        if (!is_word_char(c)) {
+            return false;
+        }
+    }
+    return true;
+}
 
 Expected<Request, ErrorCode> parse_request(std::string_view line) {
     if (line.size() > max_request_line) {

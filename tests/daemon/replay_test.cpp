@@ -256,7 +256,7 @@ TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
     ASSERT_TRUE(starts_with(robot.ask("NEXT " + kWaitMs, kScanWait + 5s), "PICK 2 1 "));
     const fs::path dumped = recordings.parent_path() / (recordings.filename().string() + "-dump");
     const std::string dump =
-        run_cli("dump --timeout " + std::to_string(kScanWait.count()) + " --out " + dumped.string() + " " + control);
+        run_cli("dump --timeout " + std::to_string(kSaveWait.count()) + " --out " + dumped.string() + " " + control);
     EXPECT_NE(dump.find("OK SAVE 2"), std::string::npos) << dump;
     for (const char* file : {"manifest.toml", "calibration.toml", "scan.json", "detections.json", "decoded/depth.tiff",
                              "decoded/depth.png", "decoded/cloud.ply"}) {

@@ -6,6 +6,7 @@
 #include <netinet/tcp.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
@@ -62,6 +63,8 @@ DaemonProcess::DaemonProcess(const std::string& program, const std::vector<std::
     const std::string log_path = directory_ + "/log";
     pid_ = ::fork();
     if (pid_ == 0) {
+        // A test killed mid-run takes its daemon with it.
+        ::prctl(PR_SET_PDEATHSIG, SIGTERM);
         const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         ::dup2(log, STDERR_FILENO);
         ::dup2(log, STDOUT_FILENO);
