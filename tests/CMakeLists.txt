@@ -32,7 +32,7 @@ binlight_test(cloud_test SOURCES cloud/normals_test.cpp cloud/outliers_test.cpp 
               LABELS unit)
 binlight_test(fit_test
               SOURCES fit/models_test.cpp fit/ransac_test.cpp fit/fitter_test.cpp fit/cylinder_bias_test.cpp
-                      fit/allocation_test.cpp fit/rotational_test.cpp fit/surface_test.cpp
+                      fit/allocation_test.cpp fit/rotational_test.cpp fit/surface_test.cpp fit/least_squares_test.cpp
                       support/allocation_counter.cpp
                       support/malloc_counter.cpp
               LIBS binlight_fit LABELS unit PREFIX fit.)
@@ -41,6 +41,7 @@ binlight_test(light_decoder_test
                       light/line_decoder_test.cpp light/light_plane_test.cpp support/allocation_counter.cpp
               LIBS binlight_light LABELS unit)
 binlight_test(part_finder_test SOURCES sim/part_finder_test.cpp support/allocation_counter.cpp
+                                          support/malloc_counter.cpp
               LIBS binlight_pick binlight_sim LABELS sim)
 binlight_test(decode_command_test SOURCES sim/decode_command_test.cpp
               LIBS binlight_cli_commands binlight_sim binlight_util nlohmann_json::nlohmann_json opencv_core
@@ -112,8 +113,9 @@ binlight_test(modbus_test SOURCES drivers/modbus_test.cpp
               LABELS unit PREFIX drivers.)
 binlight_test(can_test SOURCES drivers/can_test.cpp LIBS binlight_drivers_can binlight_protocol
               LABELS unit PREFIX drivers.)
-binlight_test(replay_test SOURCES drivers/replay_test.cpp
-              LIBS binlight_drivers_replay binlight_sim binlight_capture opencv_core LABELS unit PREFIX drivers.)
+binlight_test(replay_test SOURCES drivers/replay_test.cpp support/allocation_counter.cpp support/malloc_counter.cpp
+              LIBS binlight_drivers_replay binlight_cell binlight_sim binlight_capture opencv_core LABELS unit
+              PREFIX drivers.)
 # The install rules and the unit file (systemd-analyze verify where present).
 add_test(NAME install_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install_test PROPERTIES LABELS unit)

@@ -3,8 +3,7 @@
 // model's minimal sample (fit/ransac.hpp), refinement on the inliers
 // (fit/refiner.hpp), inliers taken again with the refined shape, then the
 // RMS orthogonal residual and the model's limits. Sized once at
-// construction; a fit allocates nothing of its own (Eigen's LM does, see
-// refiner.hpp).
+// construction; a fit allocates nothing.
 
 #include <cmath>
 #include <cstddef>

@@ -1,37 +1,27 @@
 // Total least squares for the plane; Levenberg-Marquardt with analytic
-// Jacobians for the sphere, cylinder and cone. Each LM works on offsets
-// from the shape it is handed, so its parameters start near zero in mm and
-// radians.
+// Jacobians (fit/least_squares.hpp) for the sphere, cylinder and cone.
+// Each problem works on offsets from the shape it is handed, so its
+// parameters start near zero in mm and radians.
 
 #include "fit/refiner.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
-#include <unsupported/Eigen/LevenbergMarquardt>
+
+#include "fit/least_squares.hpp"
 
 namespace binlight::fit {
 
 namespace {
 
-// What Eigen's LevenbergMarquardt asks of a functor: the types, values()
-// (the residual count, which changes with every segment, so this cannot
-// derive from Eigen::DenseFunctor and its fixed count) and, in each model's
-// functor, operator() for the residuals and df for their Jacobian.
+// The points a problem is fitted to: points[indices].
 struct Residuals {
-    using Scalar = double;
-    enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
-    using InputType = Eigen::VectorXd;
-    using ValueType = Eigen::VectorXd;
-    using JacobianType = Eigen::MatrixXd;
-    using QRSolver = Eigen::ColPivHouseholderQR<JacobianType>;
-
     PointSpan points;
     std::span<const std::uint32_t> indices;
 
-    int values() const { return static_cast<int>(indices.size()); }
-    Eigen::Vector3d point(Eigen::Index i) const { return to_double(points[indices[static_cast<std::size_t>(i)]]); }
+    Eigen::Vector3d point(std::size_t i) const { return to_double(points[indices[i]]); }
+    std::size_t size() const { return indices.size(); }
 };
 
 // The unit vector of w, or zero for a point on the centre or the axis
@@ -44,25 +34,26 @@ Eigen::Vector3d direction(const Eigen::Vector3d& w, double length) {
 struct SphereResiduals : Residuals {
     Eigen::Vector3d centre0 = Eigen::Vector3d::Zero();
 
-    int inputs() const { return 4; }
-    int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+    static constexpr int kParams = 4;
+    using Vector = Eigen::Matrix<double, kParams, 1>;
+    using Row = Eigen::Matrix<double, 1, kParams>;
+
+    template <typename Sink>
+    void residuals(const Vector& x, Sink&& sink) const {
         const Eigen::Vector3d c = centre0 + x.head<3>();
-        for (Eigen::Index i = 0; i < f.size(); ++i) {
-            f(i) = (point(i) - c).norm() - x(3);
+        for (std::size_t i = 0; i < size(); ++i) {
+            sink((point(i) - c).norm() - x(3));
         }
-        return 0;
     }
-    int df(const Eigen::VectorXd& x, Eigen::MatrixXd& jacobian) const {
+    template <typename Sink>
+    void jacobian(const Vector& x, Sink&& sink) const {
         const Eigen::Vector3d c = centre0 + x.head<3>();
-        for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
+        for (std::size_t i = 0; i < size(); ++i) {
             const Eigen::Vector3d w = point(i) - c;
-            const Eigen::Vector3d dir = direction(w, w.norm());
-            jacobian(i, 0) = -dir.x();
-            jacobian(i, 1) = -dir.y();
-            jacobian(i, 2) = -dir.z();
-            jacobian(i, 3) = -1.0;
+            const double length = w.norm();
+            const Eigen::Vector3d dir = direction(w, length);
+            sink(length - x(3), Row(-dir.x(), -dir.y(), -dir.z(), -1.0));
         }
-        return 0;
     }
 };
 
@@ -74,7 +65,7 @@ struct SphereResiduals : Residuals {
 // the axis (a free 3-D point would leave the Jacobian rank-deficient), unit
 // length needs no constraint, and the map is singular only for a 90 degree
 // turn, far from any RANSAC start. Re-framing each iteration would mean
-// reaching into LM's state; one fixed frame lets Eigen's LM run unchanged.
+// restarting the solver; one fixed frame keeps it one solve.
 // With q = p - a, h = q.u, w = q - h u and w^ = w/|w|, the residual is
 // |w| - r and
 //   d/dx0 = -h (w^.e1) / |u0 + ...|,  d/dx2 = -w^.e1  (e2 alike),  d/dx4 = -1.
@@ -84,42 +75,44 @@ struct CylinderResiduals : Residuals {
     Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();
     Eigen::Vector3d a0 = Eigen::Vector3d::Zero();
 
-    int inputs() const { return 5; }
-    double decode(const Eigen::VectorXd& x, Eigen::Vector3d& u, Eigen::Vector3d& a) const {
+    static constexpr int kParams = 5;
+    using Vector = Eigen::Matrix<double, kParams, 1>;
+    using Row = Eigen::Matrix<double, 1, kParams>;
+
+    double decode(const Vector& x, Eigen::Vector3d& u, Eigen::Vector3d& a) const {
         const Eigen::Vector3d v = u0 + x(0) * e1 + x(1) * e2;
         const double length = v.norm();
         u = v / length;
         a = a0 + x(2) * e1 + x(3) * e2;
         return length;
     }
-    int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+    template <typename Sink>
+    void residuals(const Vector& x, Sink&& sink) const {
         Eigen::Vector3d u;
         Eigen::Vector3d a;
         decode(x, u, a);
-        for (Eigen::Index i = 0; i < f.size(); ++i) {
+        for (std::size_t i = 0; i < size(); ++i) {
             const Eigen::Vector3d q = point(i) - a;
-            f(i) = (q - u * u.dot(q)).norm() - x(4);
+            sink((q - u * u.dot(q)).norm() - x(4));
         }
-        return 0;
     }
-    int df(const Eigen::VectorXd& x, Eigen::MatrixXd& jacobian) const {
+    template <typename Sink>
+    void jacobian(const Vector& x, Sink&& sink) const {
         Eigen::Vector3d u;
         Eigen::Vector3d a;
         const double length = decode(x, u, a);
-        for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
+        for (std::size_t i = 0; i < size(); ++i) {
             const Eigen::Vector3d q = point(i) - a;
             const double h = u.dot(q);
             const Eigen::Vector3d w = q - u * h;
-            const Eigen::Vector3d out = direction(w, w.norm());
+            const double rho = w.norm();
+            const Eigen::Vector3d out = direction(w, rho);
             const double along1 = out.dot(e1);
             const double along2 = out.dot(e2);
-            jacobian(i, 0) = -h * along1 / length;
-            jacobian(i, 1) = -h * along2 / length;
-            jacobian(i, 2) = -along1;
-            jacobian(i, 3) = -along2;
-            jacobian(i, 4) = -1.0;
+            Row row;
+            row << -h * along1 / length, -h * along2 / length, -along1, -along2, -1.0;
+            sink(rho - x(4), row);
         }
-        return 0;
     }
 };
 
@@ -135,34 +128,38 @@ struct ConeResiduals : Residuals {
     Eigen::Vector3d e1 = Eigen::Vector3d::UnitX();
     Eigen::Vector3d e2 = Eigen::Vector3d::UnitY();
 
-    int inputs() const { return 6; }
-    double decode(const Eigen::VectorXd& x, Eigen::Vector3d& u, Eigen::Vector3d& apex) const {
+    static constexpr int kParams = 6;
+    using Vector = Eigen::Matrix<double, kParams, 1>;
+    using Row = Eigen::Matrix<double, 1, kParams>;
+
+    double decode(const Vector& x, Eigen::Vector3d& u, Eigen::Vector3d& apex) const {
         const Eigen::Vector3d v = u0 + x(3) * e1 + x(4) * e2;
         const double length = v.norm();
         u = v / length;
         apex = apex0 + x.head<3>();
         return length;
     }
-    int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+    template <typename Sink>
+    void residuals(const Vector& x, Sink&& sink) const {
         Eigen::Vector3d u;
         Eigen::Vector3d apex;
         decode(x, u, apex);
         const double cs = std::cos(x(5));
         const double sn = std::sin(x(5));
-        for (Eigen::Index i = 0; i < f.size(); ++i) {
+        for (std::size_t i = 0; i < size(); ++i) {
             const Eigen::Vector3d q = point(i) - apex;
             const double h = u.dot(q);
-            f(i) = (q - u * h).norm() * cs - h * sn;
+            sink((q - u * h).norm() * cs - h * sn);
         }
-        return 0;
     }
-    int df(const Eigen::VectorXd& x, Eigen::MatrixXd& jacobian) const {
+    template <typename Sink>
+    void jacobian(const Vector& x, Sink&& sink) const {
         Eigen::Vector3d u;
         Eigen::Vector3d apex;
         const double length = decode(x, u, apex);
         const double cs = std::cos(x(5));
         const double sn = std::sin(x(5));
-        for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
+        for (std::size_t i = 0; i < size(); ++i) {
             const Eigen::Vector3d q = point(i) - apex;
             const double h = u.dot(q);
             const Eigen::Vector3d w = q - u * h;
@@ -170,14 +167,11 @@ struct ConeResiduals : Residuals {
             const Eigen::Vector3d out = direction(w, rho);
             const Eigen::Vector3d d_apex = -cs * out + sn * u;
             const double slant = h * cs + rho * sn;
-            jacobian(i, 0) = d_apex.x();
-            jacobian(i, 1) = d_apex.y();
-            jacobian(i, 2) = d_apex.z();
-            jacobian(i, 3) = -slant * out.dot(e1) / length;
-            jacobian(i, 4) = -slant * out.dot(e2) / length;
-            jacobian(i, 5) = -slant;
+            Row row;
+            row << d_apex.x(), d_apex.y(), d_apex.z(), -slant * out.dot(e1) / length, -slant * out.dot(e2) / length,
+                -slant;
+            sink(rho * cs - h * sn, row);
         }
-        return 0;
     }
 };
 
@@ -189,31 +183,18 @@ Eigen::Vector3d centroid(PointSpan points, std::span<const std::uint32_t> indice
     return sum / static_cast<double>(indices.size());
 }
 
-template <typename Lm>
-RefineReport minimise(Lm& lm, Eigen::VectorXd& x, int max_evaluations) {
-    lm.setMaxfev(std::max(1, max_evaluations));
-    lm.setXtol(1e-10);
-    lm.setFtol(1e-10);
-    const Eigen::LevenbergMarquardtSpace::Status status = lm.minimize(x);
-    RefineReport report;
-    report.iterations = static_cast<int>(lm.iterations());
-    report.ok = status != Eigen::LevenbergMarquardtSpace::ImproperInputParameters &&
-                status != Eigen::LevenbergMarquardtSpace::UserAsked && x.allFinite();
-    return report;
+template <typename Problem>
+RefineReport minimise(const Problem& problem, typename Problem::Vector& x, int max_evaluations) {
+    const LeastSquaresReport solved = solve_least_squares(problem, x, {.max_evaluations = max_evaluations});
+    return {.ok = solved.ok, .iterations = solved.iterations};
 }
 
 }  // namespace
 
 struct Refiner::Solvers {
     SphereResiduals sphere;
-    Eigen::LevenbergMarquardt<SphereResiduals> sphere_lm{sphere};
-    Eigen::VectorXd sphere_x = Eigen::VectorXd::Zero(4);
     CylinderResiduals cylinder;
-    Eigen::LevenbergMarquardt<CylinderResiduals> cylinder_lm{cylinder};
-    Eigen::VectorXd cylinder_x = Eigen::VectorXd::Zero(5);
     ConeResiduals cone;
-    Eigen::LevenbergMarquardt<ConeResiduals> cone_lm{cone};
-    Eigen::VectorXd cone_x = Eigen::VectorXd::Zero(6);
 };
 
 Refiner::Refiner() : solvers_(std::make_unique<Solvers>()) {}
@@ -246,15 +227,15 @@ RefineReport Refiner::refine(const PlaneModel&, PointSpan points, std::span<cons
 RefineReport Refiner::refine(const SphereModel&, PointSpan points, std::span<const std::uint32_t> indices,
                              Sphere& shape, int max_evaluations) {
     SphereResiduals& f = solvers_->sphere;
-    if (indices.size() < static_cast<std::size_t>(f.inputs())) {
+    if (indices.size() < static_cast<std::size_t>(f.kParams)) {
         return {};
     }
     f.points = points;
     f.indices = indices;
     f.centre0 = shape.centre;
-    Eigen::VectorXd& x = solvers_->sphere_x;
+    SphereResiduals::Vector x;
     x << 0.0, 0.0, 0.0, shape.radius;
-    const RefineReport report = minimise(solvers_->sphere_lm, x, max_evaluations);
+    const RefineReport report = minimise(f, x, max_evaluations);
     if (report.ok) {
         shape.centre = f.centre0 + x.head<3>();
         shape.radius = x(3);
@@ -265,7 +246,7 @@ RefineReport Refiner::refine(const SphereModel&, PointSpan points, std::span<con
 RefineReport Refiner::refine(const CylinderModel&, PointSpan points, std::span<const std::uint32_t> indices,
                              Cylinder& shape, int max_evaluations) {
     CylinderResiduals& f = solvers_->cylinder;
-    if (indices.size() < static_cast<std::size_t>(f.inputs())) {
+    if (indices.size() < static_cast<std::size_t>(f.kParams)) {
         return {};
     }
     f.points = points;
@@ -274,9 +255,9 @@ RefineReport Refiner::refine(const CylinderModel&, PointSpan points, std::span<c
     orthonormal_basis(f.u0, f.e1, f.e2);
     const Eigen::Vector3d mean = centroid(points, indices);
     f.a0 = shape.point + f.u0 * f.u0.dot(mean - shape.point);
-    Eigen::VectorXd& x = solvers_->cylinder_x;
+    CylinderResiduals::Vector x;
     x << 0.0, 0.0, 0.0, 0.0, shape.radius;
-    const RefineReport report = minimise(solvers_->cylinder_lm, x, max_evaluations);
+    const RefineReport report = minimise(f, x, max_evaluations);
     if (report.ok) {
         f.decode(x, shape.axis, shape.point);
         shape.radius = x(4);
@@ -287,7 +268,7 @@ RefineReport Refiner::refine(const CylinderModel&, PointSpan points, std::span<c
 RefineReport Refiner::refine(const ConeModel&, PointSpan points, std::span<const std::uint32_t> indices, Cone& shape,
                              int max_evaluations) {
     ConeResiduals& f = solvers_->cone;
-    if (indices.size() < static_cast<std::size_t>(f.inputs())) {
+    if (indices.size() < static_cast<std::size_t>(f.kParams)) {
         return {};
     }
     f.points = points;
@@ -295,9 +276,9 @@ RefineReport Refiner::refine(const ConeModel&, PointSpan points, std::span<const
     f.apex0 = shape.apex;
     f.u0 = shape.axis.normalized();
     orthonormal_basis(f.u0, f.e1, f.e2);
-    Eigen::VectorXd& x = solvers_->cone_x;
+    ConeResiduals::Vector x;
     x << 0.0, 0.0, 0.0, 0.0, 0.0, shape.half_angle_rad;
-    const RefineReport report = minimise(solvers_->cone_lm, x, max_evaluations);
+    const RefineReport report = minimise(f, x, max_evaluations);
     if (report.ok) {
         f.decode(x, shape.axis, shape.apex);
         shape.half_angle_rad = x(5);

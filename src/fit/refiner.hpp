@@ -1,16 +1,8 @@
 #pragma once
 // Refinement of a shape from its inliers, apart from the models and from
 // RANSAC: total least squares for the plane (exact), Levenberg-Marquardt
-// (Eigen's unsupported module, analytic Jacobians) on orthogonal distances
-// for the sphere, the cylinder and the cone.
-//
-// Allocation: the LM objects and their functors live here, built once, and
-// are reused. Eigen's LM cannot run without the heap, though: its work
-// vectors are Dynamic by design (LevenbergMarquardt::FVectorType), it
-// builds a new QR of the m x n Jacobian every iteration, and lmpar2 makes
-// its own Dynamic copies; all through std::malloc. Everything else in fit/
-// allocates nothing. Capping the points per refinement (Fitter) bounds the
-// size of those blocks; docs/fitting.md gives the measured counts.
+// (fit/least_squares.hpp, analytic Jacobians) on orthogonal distances for
+// the sphere, the cylinder and the cone. Nothing here touches the heap.
 
 #include <cstdint>
 #include <memory>
@@ -37,7 +29,7 @@ public:
     Refiner& operator=(const Refiner&) = delete;
 
     // Each refines `shape` in place from points[indices]; `max_evaluations`
-    // bounds LM's residual evaluations (each iteration makes one or more).
+    // bounds the residual evaluations (each iteration makes one or more).
     RefineReport refine(const PlaneModel& model, PointSpan points, std::span<const std::uint32_t> indices, Plane& shape,
                         int max_evaluations);
     RefineReport refine(const SphereModel& model, PointSpan points, std::span<const std::uint32_t> indices,

@@ -8,24 +8,15 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <unsupported/Eigen/LevenbergMarquardt>
+#include "fit/least_squares.hpp"
 
 namespace binlight::fit {
 
 namespace {
 
-// As in refiner.cpp: what Eigen's LevenbergMarquardt asks of a functor,
-// with a residual count that changes per segment.
+// The points a problem is fitted to (fit/least_squares.hpp).
 struct Residuals {
-    using Scalar = double;
-    enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
-    using InputType = Eigen::VectorXd;
-    using ValueType = Eigen::VectorXd;
-    using JacobianType = Eigen::MatrixXd;
-    using QRSolver = Eigen::ColPivHouseholderQR<JacobianType>;
-
     PointSpan points;
-    int values() const { return static_cast<int>(points.size()); }
 };
 
 // x = (log a1..a3, eta1, eta2, centre offset, rotation vector after R0).
@@ -38,17 +29,16 @@ struct SuperquadricPose {
 };
 
 struct SuperquadricResiduals : Residuals {
-    static constexpr int kInputs = 11;
+    static constexpr int kParams = 11;
+    using Vector = Eigen::Matrix<double, kParams, 1>;
+    using Row = Eigen::Matrix<double, 1, kParams>;
     Eigen::Vector3d centre0 = Eigen::Vector3d::Zero();
     Eigen::Matrix3d rotation0 = Eigen::Matrix3d::Identity();
     double min_exponent = 0.1;
     double max_exponent = 1.9;
 
-    int inputs() const { return kInputs; }
-
     double exponent(double eta) const { return min_exponent + (max_exponent - min_exponent) / (1.0 + std::exp(-eta)); }
 
-    template <typename Vector>
     SuperquadricPose decode(const Vector& x) const {
         SuperquadricPose pose;
         pose.size = Eigen::Vector3d(std::exp(x(0)), std::exp(x(1)), std::exp(x(2)));
@@ -78,74 +68,76 @@ struct SuperquadricResiduals : Residuals {
         return std::sqrt(pose.size.prod()) * (inside_outside(pose, q) - 1.0);
     }
 
-    int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& f) const {
+    template <typename Sink>
+    void residuals(const Vector& x, Sink&& sink) const {
         const SuperquadricPose pose = decode(x);
-        for (Eigen::Index i = 0; i < f.size(); ++i) {
-            f(i) = residual(pose, to_double(points[static_cast<std::size_t>(i)]));
+        for (const Eigen::Vector3f& p : points) {
+            sink(residual(pose, to_double(p)));
         }
-        return 0;
     }
 
     // Central differences, one pose per perturbed parameter decoded once
     // per call (the powers' derivatives in e1 and e2 are long and easy to
     // get wrong; the steps suit each parameter's unit and keep the
     // truncation error near 1e-10 of the residual).
-    int df(const Eigen::VectorXd& x, Eigen::MatrixXd& jacobian) const {
-        static constexpr std::array<double, kInputs> kStep{1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e-5,
+    template <typename Sink>
+    void jacobian(const Vector& x, Sink&& sink) const {
+        static constexpr std::array<double, kParams> kStep{1e-6, 1e-6, 1e-6, 1e-5, 1e-5, 1e-5,
                                                            1e-5, 1e-5, 1e-6, 1e-6, 1e-6};
-        std::array<SuperquadricPose, kInputs> plus;
-        std::array<SuperquadricPose, kInputs> minus;
-        Eigen::Matrix<double, kInputs, 1> shifted = x;
-        for (int k = 0; k < kInputs; ++k) {
+        std::array<SuperquadricPose, kParams> plus;
+        std::array<SuperquadricPose, kParams> minus;
+        const SuperquadricPose at = decode(x);
+        Vector shifted = x;
+        for (int k = 0; k < kParams; ++k) {
             shifted(k) = x(k) + kStep[k];
             plus[k] = decode(shifted);
             shifted(k) = x(k) - kStep[k];
             minus[k] = decode(shifted);
             shifted(k) = x(k);
         }
-        for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
-            const Eigen::Vector3d p = to_double(points[static_cast<std::size_t>(i)]);
-            for (int k = 0; k < kInputs; ++k) {
-                jacobian(i, k) = (residual(plus[k], p) - residual(minus[k], p)) / (2.0 * kStep[k]);
+        Row row;
+        for (const Eigen::Vector3f& point : points) {
+            const Eigen::Vector3d p = to_double(point);
+            for (int k = 0; k < kParams; ++k) {
+                row(k) = (residual(plus[k], p) - residual(minus[k], p)) / (2.0 * kStep[k]);
             }
+            sink(residual(at, p), row);
         }
-        return 0;
     }
 };
 
 // The local frame's coordinates of p, and the quadratic's value and slopes.
 struct QuadraticResiduals : Residuals {
-    static constexpr int kInputs = 6;
+    static constexpr int kParams = 6;
+    using Vector = Eigen::Matrix<double, kParams, 1>;
+    using Row = Eigen::Matrix<double, 1, kParams>;
     Eigen::Vector3d origin = Eigen::Vector3d::Zero();
     Eigen::Matrix3d to_local = Eigen::Matrix3d::Identity();
 
-    int inputs() const { return kInputs; }
-
-    Eigen::Vector3d local(Eigen::Index i) const {
-        return to_local * (to_double(points[static_cast<std::size_t>(i)]) - origin);
-    }
+    Eigen::Vector3d local(const Eigen::Vector3f& p) const { return to_local * (to_double(p) - origin); }
 
     // r = (z - f) / g, g = |(-f_x, -f_y, 1)|: the distance to the tangent
     // plane at (x, y), the first-order orthogonal distance.
-    int operator()(const Eigen::VectorXd& c, Eigen::VectorXd& f) const {
-        for (Eigen::Index i = 0; i < f.size(); ++i) {
-            const Eigen::Vector3d q = local(i);
+    template <typename Sink>
+    void residuals(const Vector& c, Sink&& sink) const {
+        for (const Eigen::Vector3f& p : points) {
+            const Eigen::Vector3d q = local(p);
             const double x = q.x();
             const double y = q.y();
             const double value = c(0) * x * x + c(1) * y * y + c(2) * x + c(3) * y + c(4) * x * y + c(5);
             const double fx = 2.0 * c(0) * x + c(2) + c(4) * y;
             const double fy = 2.0 * c(1) * y + c(3) + c(4) * x;
-            f(i) = (q.z() - value) / std::sqrt(1.0 + fx * fx + fy * fy);
+            sink((q.z() - value) / std::sqrt(1.0 + fx * fx + fy * fy));
         }
-        return 0;
     }
 
     // dr/dc = -(df/dc) / g - r (f_x dfx/dc + f_y dfy/dc) / g^2 with
     //   df/dc = (x^2, y^2, x, y, xy, 1), dfx/dc = (2x, 0, 1, 0, y, 0),
     //   dfy/dc = (0, 2y, 0, 1, x, 0).
-    int df(const Eigen::VectorXd& c, Eigen::MatrixXd& jacobian) const {
-        for (Eigen::Index i = 0; i < jacobian.rows(); ++i) {
-            const Eigen::Vector3d q = local(i);
+    template <typename Sink>
+    void jacobian(const Vector& c, Sink&& sink) const {
+        for (const Eigen::Vector3f& p : points) {
+            const Eigen::Vector3d q = local(p);
             const double x = q.x();
             const double y = q.y();
             const double value = c(0) * x * x + c(1) * y * y + c(2) * x + c(3) * y + c(4) * x * y + c(5);
@@ -153,27 +145,17 @@ struct QuadraticResiduals : Residuals {
             const double fy = 2.0 * c(1) * y + c(3) + c(4) * x;
             const double g = std::sqrt(1.0 + fx * fx + fy * fy);
             const double r = (q.z() - value) / g;
-            const std::array<double, kInputs> d_value{x * x, y * y, x, y, x * y, 1.0};
-            const std::array<double, kInputs> d_fx{2.0 * x, 0.0, 1.0, 0.0, y, 0.0};
-            const std::array<double, kInputs> d_fy{0.0, 2.0 * y, 0.0, 1.0, x, 0.0};
-            for (int k = 0; k < kInputs; ++k) {
-                jacobian(i, k) = -d_value[k] / g - r * (fx * d_fx[k] + fy * d_fy[k]) / (g * g);
+            const std::array<double, kParams> d_value{x * x, y * y, x, y, x * y, 1.0};
+            const std::array<double, kParams> d_fx{2.0 * x, 0.0, 1.0, 0.0, y, 0.0};
+            const std::array<double, kParams> d_fy{0.0, 2.0 * y, 0.0, 1.0, x, 0.0};
+            Row row;
+            for (int k = 0; k < kParams; ++k) {
+                row(k) = -d_value[k] / g - r * (fx * d_fx[k] + fy * d_fy[k]) / (g * g);
             }
+            sink(r, row);
         }
-        return 0;
     }
 };
-
-template <typename Lm>
-bool minimise(Lm& lm, Eigen::VectorXd& x, int max_evaluations, int& iterations) {
-    lm.setMaxfev(std::max(1, max_evaluations));
-    lm.setXtol(1e-10);
-    lm.setFtol(1e-10);
-    const Eigen::LevenbergMarquardtSpace::Status status = lm.minimize(x);
-    iterations = static_cast<int>(lm.iterations());
-    return status != Eigen::LevenbergMarquardtSpace::ImproperInputParameters &&
-           status != Eigen::LevenbergMarquardtSpace::UserAsked && x.allFinite();
-}
 
 bool all_finite(PointSpan points) {
     for (const Eigen::Vector3f& p : points) {
@@ -188,11 +170,7 @@ bool all_finite(PointSpan points) {
 
 struct SurfaceFitter::Solvers {
     SuperquadricResiduals superquadric;
-    Eigen::LevenbergMarquardt<SuperquadricResiduals> superquadric_lm{superquadric};
-    Eigen::VectorXd superquadric_x = Eigen::VectorXd::Zero(SuperquadricResiduals::kInputs);
     QuadraticResiduals quadratic;
-    Eigen::LevenbergMarquardt<QuadraticResiduals> quadratic_lm{quadratic};
-    Eigen::VectorXd quadratic_x = Eigen::VectorXd::Zero(QuadraticResiduals::kInputs);
 };
 
 SurfaceFitter::SurfaceFitter() : solvers_(std::make_unique<Solvers>()) {}
@@ -242,11 +220,13 @@ FitResult<Superquadric> SurfaceFitter::fit_superquadric(PointSpan points, const 
     f.rotation0 = rotation;
     f.min_exponent = params.min_exponent;
     f.max_exponent = params.max_exponent;
-    Eigen::VectorXd& x = solvers_->superquadric_x;
+    SuperquadricResiduals::Vector x;
     // eta for e = 1: the middle of the range when it is symmetric about 1.
     const double eta_one = -std::log((params.max_exponent - params.min_exponent) / (1.0 - params.min_exponent) - 1.0);
     x << std::log(half.x()), std::log(half.y()), std::log(half.z()), eta_one, eta_one, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0;
-    if (!minimise(solvers_->superquadric_lm, x, params.max_evaluations, out.refine_iterations)) {
+    const LeastSquaresReport solved = solve_least_squares(f, x, {.max_evaluations = params.max_evaluations});
+    out.refine_iterations = solved.iterations;
+    if (!solved.ok) {
         out.status = FitStatus::no_consensus;
         return out;
     }
@@ -299,6 +279,7 @@ FitResult<QuadraticSurface> SurfaceFitter::fit_quadratic(PointSpan points, Norma
     // paraboloid seen off its axis has the smallest cubic terms that a
     // quadratic cannot follow.
     Eigen::Vector3d z = mean_normal.normalized();
+    double sum_squares = 0.0;  // of the last pass's residuals
     for (int pass = 0; pass < params.frame_passes; ++pass) {
         Eigen::Vector3d x_axis;
         Eigen::Vector3d y_axis;
@@ -314,26 +295,26 @@ FitResult<QuadraticSurface> SurfaceFitter::fit_quadratic(PointSpan points, Norma
         Eigen::Matrix<double, 6, 6> normal_matrix = Eigen::Matrix<double, 6, 6>::Zero();
         Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
         for (std::size_t i = 0; i < points.size(); ++i) {
-            const Eigen::Vector3d q = f.local(static_cast<Eigen::Index>(i));
+            const Eigen::Vector3d q = f.local(points[i]);
             Eigen::Matrix<double, 6, 1> row;
             row << q.x() * q.x(), q.y() * q.y(), q.x(), q.y(), q.x() * q.y(), 1.0;
             normal_matrix.noalias() += row * row.transpose();
             rhs += row * q.z();
         }
         const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(normal_matrix);
-        Eigen::VectorXd& c = solvers_->quadratic_x;
-        c = ldlt.solve(rhs);
+        QuadraticResiduals::Vector c = ldlt.solve(rhs);
         const Eigen::Matrix<double, 6, 1> pivots = ldlt.vectorD().cwiseAbs();
         if (ldlt.info() != Eigen::Success || !(pivots.minCoeff() > 1e-12 * pivots.maxCoeff()) || !c.allFinite()) {
             out.status = FitStatus::no_consensus;  // the points do not span a surface (a line, a point)
             return out;
         }
-        int iterations = 0;
-        if (!minimise(solvers_->quadratic_lm, c, params.max_evaluations, iterations)) {
+        const LeastSquaresReport solved = solve_least_squares(f, c, {.max_evaluations = params.max_evaluations});
+        if (!solved.ok) {
             out.status = FitStatus::no_consensus;
             return out;
         }
-        out.refine_iterations += iterations;
+        out.refine_iterations += solved.iterations;
+        sum_squares = solved.sum_squares;
         s.coefficients = c;
         s.centre = s.origin + z * c(5);
         s.normal = (s.frame * Eigen::Vector3d(-c(2), -c(3), 1.0)).normalized();
@@ -343,13 +324,8 @@ FitResult<QuadraticSurface> SurfaceFitter::fit_quadratic(PointSpan points, Norma
             s.origin = s.centre;
         }
     }
-    double sum = 0.0;
-    const Eigen::VectorXd& residuals = solvers_->quadratic_lm.fvec();
-    for (Eigen::Index i = 0; i < residuals.size(); ++i) {
-        sum += residuals(i) * residuals(i);
-    }
     out.inliers = static_cast<int>(points.size());
-    out.rms_mm = std::sqrt(sum / static_cast<double>(points.size()));
+    out.rms_mm = std::sqrt(sum_squares / static_cast<double>(points.size()));
     out.status = FitStatus::ok;
     return out;
 }

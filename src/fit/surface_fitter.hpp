@@ -1,6 +1,6 @@
 #pragma once
-// Two free-form descriptions of a segment, each refined with Eigen's
-// Levenberg-Marquardt (as in refiner.hpp, its work vectors use malloc):
+// Two free-form descriptions of a segment, each refined with
+// Levenberg-Marquardt (fit/least_squares.hpp, no heap):
 //   superquadric (Solina and Bajcsy 1990): sizes a1 a2 a3, shape exponents
 //     e1 e2 and a pose, from the inside-outside function
 //       F = ((x/a1)^(2/e2) + (y/a2)^(2/e2))^(e2/e1) + (z/a3)^(2/e1)

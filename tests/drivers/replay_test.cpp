@@ -1,11 +1,14 @@
 // The replay camera on small captures written here: it delivers, for each
 // trigger, the recorded frame of the pattern the projector shows, one
-// capture per burst in name order, and refuses what it cannot play.
+// capture per burst in name order, and refuses what it cannot play; and
+// the cell's sequencer on it takes burst after burst without touching the
+// heap.
 
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cstring>
 #include <filesystem>
 #include <vector>
@@ -13,8 +16,11 @@
 #include <opencv2/core.hpp>
 
 #include "capture/capture.hpp"
+#include "cell/sequencer.hpp"
 #include "drivers/replay/replay_camera.hpp"
 #include "drivers/sim/sim_devices.hpp"
+#include "support/allocation_counter.hpp"
+#include "support/malloc_counter.hpp"
 
 namespace binlight::replay {
 namespace {
@@ -130,6 +136,49 @@ TEST_F(ReplayCameraTest, FrameIdsKeepIncreasingAcrossBursts) {
         }
         camera->disarm();
     }
+}
+
+// A pool of two frame buffers, handed back as soon as a frame is in.
+class RecyclingPool final : public cell::FrameSink {
+public:
+    explicit RecyclingPool(std::size_t frame_bytes) : bytes_(frame_bytes), memory_(2 * frame_bytes) {}
+    int acquire(hal::FrameBuffer& buffer, hal::Nanoseconds) override {
+        const int slot = next_;
+        next_ = 1 - next_;
+        buffer = {memory_.data() + static_cast<std::size_t>(slot) * bytes_, bytes_};
+        return slot;
+    }
+    void deliver(int, std::uint32_t, const hal::FrameInfo&) override { ++delivered; }
+    void release(int) override {}
+
+    int delivered = 0;
+
+private:
+    std::size_t bytes_;
+    std::vector<std::byte> memory_;
+    int next_ = 0;
+};
+
+TEST_F(ReplayCameraTest, SequencedBurstsAfterTheFirstMakeNoHeapAllocation) {
+    write_capture(root_ / "a", 1);
+    write_capture(root_ / "b", 2);
+    const std::vector<ReplayCapture> captures = load_replay_captures(root_);
+    const auto camera = camera_of(captures);
+    ReplayTriggerLines lines(*camera, projector_, clock_);
+    cell::Sequencer sequencer(*camera, projector_, lines, clock_, {});
+    RecyclingPool pool(camera->frame_bytes());
+    std::atomic<std::uint32_t> abort_through{0};
+    ASSERT_EQ(sequencer.run(kFrames, pool, abort_through, 1), cell::BurstResult::complete);
+    const long news = binlight::testing::heap_allocations();
+    const long mallocs = binlight::testing::malloc_calls();
+    int complete = 0;
+    for (std::uint32_t ticket = 2; ticket <= 101; ++ticket) {
+        complete += sequencer.run(kFrames, pool, abort_through, ticket) == cell::BurstResult::complete ? 1 : 0;
+    }
+    EXPECT_EQ(binlight::testing::heap_allocations() - news, 0);
+    EXPECT_EQ(binlight::testing::malloc_calls() - mallocs, 0);
+    EXPECT_EQ(complete, 100);
+    EXPECT_EQ(pool.delivered, 101 * kFrames);
 }
 
 TEST_F(ReplayCameraTest, RefusesWhatItCannotPlay) {

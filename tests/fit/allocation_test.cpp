@@ -1,7 +1,6 @@
-// After a warm-up fit, fits make no heap allocation of their own: none
-// through operator new, none through malloc for the plane (PCA) and for
-// RANSAC. Eigen's Levenberg-Marquardt cannot run without malloc (see
-// fit/refiner.hpp); the count per refined fit is measured and bounded.
+// After a warm-up fit, fits make no heap allocation: none through
+// operator new, none through malloc, for RANSAC, the plane's PCA and the
+// Levenberg-Marquardt refinement alike.
 
 #include <gtest/gtest.h>
 
@@ -40,7 +39,7 @@ Counts count_fits(Fitter& fitter, const Model& model, const testing::Segment& s,
     return counts;
 }
 
-TEST(Allocation, NoneOutsideEigensLevenbergMarquardt) {
+TEST(Allocation, NoneForAnyFitRefinedOrNot) {
     SplitMix64 random(21);
     testing::Segment plane =
         testing::plane_patch({0.0, 0.0, 500.0}, Eigen::Vector3d(0.1, 0.2, -1.0).normalized(), 30.0, 3000, {}, random);
@@ -64,17 +63,10 @@ TEST(Allocation, NoneOutsideEigensLevenbergMarquardt) {
         const Counts s = count_fits(fitter, SphereModel{}, sphere, refine);
         const Counts c = count_fits(fitter, CylinderModel{}, cylinder, refine);
         const Counts k = count_fits(fitter, ConeModel{}, cone, refine);
-        EXPECT_EQ(s.news + c.news + k.news, 0);
-        if (!refine) {
-            EXPECT_EQ(s.mallocs + c.mallocs + k.mallocs, 0);
-        } else {
-            std::printf("malloc calls per refined fit (Eigen's LM): sphere %ld, cylinder %ld, cone %ld\n",
-                        s.mallocs / 5, c.mallocs / 5, k.mallocs / 5);
-            // Bounded: a handful per LM iteration, a few dozen iterations.
-            EXPECT_LT(s.mallocs / 5, 1000);
-            EXPECT_LT(c.mallocs / 5, 1000);
-            EXPECT_LT(k.mallocs / 5, 1000);
-        }
+        EXPECT_EQ(s.news + c.news + k.news, 0) << "refine " << refine;
+        EXPECT_EQ(s.mallocs, 0) << "sphere, refine " << refine;
+        EXPECT_EQ(c.mallocs, 0) << "cylinder, refine " << refine;
+        EXPECT_EQ(k.mallocs, 0) << "cone, refine " << refine;
     }
 }
 

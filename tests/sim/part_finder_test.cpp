@@ -21,6 +21,7 @@
 #include "pick/part_model.hpp"
 #include "pick/pick_planner.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/malloc_counter.hpp"
 
 namespace binlight::pick {
 namespace {
@@ -187,10 +188,10 @@ TEST(PartFinderSimulated, SameAnswerTwiceAndNoAllocationInARepeatedFind) {
     finder.find(s.scan.camera_cloud, s.scan.white, s.world->rig().T_base_camera, bin);
     const std::vector<Detection> first(finder.detections().begin(), finder.detections().end());
     const long before = testing::heap_allocations();
+    const long mallocs = testing::malloc_calls();
     finder.find(s.scan.camera_cloud, s.scan.white, s.world->rig().T_base_camera, bin);
-    // operator new only: Eigen's Levenberg-Marquardt takes its work space
-    // from malloc (fit/refiner.hpp).
     EXPECT_EQ(testing::heap_allocations() - before, 0);
+    EXPECT_EQ(testing::malloc_calls() - mallocs, 0);
     ASSERT_EQ(finder.detections().size(), first.size());
     for (std::size_t k = 0; k < first.size(); ++k) {
         EXPECT_EQ(finder.detections()[k].part, first[k].part);
