@@ -42,7 +42,7 @@ binlight_test(light_decoder_test
               LIBS binlight_light LABELS unit)
 binlight_test(part_finder_test SOURCES sim/part_finder_test.cpp support/allocation_counter.cpp
                                           support/malloc_counter.cpp
-              LIBS binlight_pick binlight_sim LABELS sim)
+              LIBS binlight_pick binlight_sim binlight_sim_picking LABELS sim)
 binlight_test(decode_command_test SOURCES sim/decode_command_test.cpp
               LIBS binlight_cli_commands binlight_sim binlight_util nlohmann_json::nlohmann_json opencv_core
                    opencv_imgcodecs

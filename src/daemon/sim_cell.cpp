@@ -1,6 +1,7 @@
 #include "daemon/sim_cell.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -67,6 +68,20 @@ void SimCell::before_burst(std::uint32_t ticket) {
 void SimCell::print_summary(std::FILE* out) const {
     std::fprintf(out, "sim: %d picks held, %d not held or wrong, %zu parts left in the bin\n", judge_.held(),
                  judge_.failed(), parts_left_.load(std::memory_order_relaxed));
+    // What is left, for a technician asking why: where each part lies, how
+    // far its axis leans from the vertical, how much of it the camera sees.
+    for (std::size_t k = 0; k < world_->parts().size(); ++k) {
+        const sim::PlacedPart& part = world_->parts()[k];
+        const sim::PartVisibility& seen = world_->visibility()[k];
+        const Eigen::Vector3d at = part.T_base_part.translation();
+        const double lean_deg =
+            std::acos(std::clamp(part.T_base_part.linear().col(2).z(), -1.0, 1.0)) * 180.0 / 3.14159265358979;
+        std::fprintf(out,
+                     "sim: left: part %d (%s) at x %.1f y %.1f z %.1f, axis %.0f deg from vertical, %d of %d pixels "
+                     "visible, %d lit\n",
+                     part.id, world_->scene().parts[static_cast<std::size_t>(part.template_index)].name.c_str(), at.x(),
+                     at.y(), at.z(), lean_deg, seen.visible_pixels, seen.silhouette_pixels, seen.lit_pixels);
+    }
 }
 
 }  // namespace binlight::daemon

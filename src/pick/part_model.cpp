@@ -402,7 +402,7 @@ geom::Pose grasp_tool_pose(const PartShape& shape, const GraspModel& grasp, cons
         const Eigen::Vector3d radial(std::cos(placement.angle_rad), std::sin(placement.angle_rad), 0.0);
         if (grasp.kind == GraspKind::pinch) {
             position = {0.0, 0.0, placement.z};
-            z = -radial;
+            z = -(std::cos(placement.pitch_rad) * radial + std::sin(placement.pitch_rad) * Eigen::Vector3d::UnitZ());
             x = Eigen::Vector3d::UnitZ().cross(radial);
         } else {
             const double c = std::cos(profile.slope_rad);

@@ -109,6 +109,11 @@ struct GraspPlacement {
     double z = 0.0;                   // side: height on the part axis
     double angle_rad = 0.0;           // side: about part z, from part x towards part y
     PartFace face = PartFace::pos_z;  // faces
+    // Side pinch: the tool turned about its closing direction, the approach
+    // leaning from the radial towards -part z (positive) or +part z. The
+    // closing stays normal to the axis, so the fingers still close across
+    // the shaft, their pads meeting it along a slanted line.
+    double pitch_rad = 0.0;
 };
 
 // T_part_tool of a grasp at a placement. Tool x is the closing direction of

@@ -229,6 +229,91 @@ void PickPlanner::consider(const PartFinder& finder, int detection, int grasp_in
     }
 }
 
+void PickPlanner::consider_grasps(const PartFinder& finder, int detection, bool pitched_pass, PickCandidate& best) {
+    const Detection& d = finder.detections()[static_cast<std::size_t>(detection)];
+    const PartModel& part = parts_.parts[static_cast<std::size_t>(d.part)];
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    for (std::size_t g = 0; g < part.grasps.size(); ++g) {
+        const GraspModel& grasp = part.grasps[g];
+        const int gi = static_cast<int>(g);
+        if (pitched_pass && (grasp.region != GraspRegion::side || grasp.kind != GraspKind::pinch)) {
+            continue;
+        }
+        const Eigen::Matrix3d r = d.T_base_part.linear();
+        if (grasp.region == GraspRegion::side) {
+            // The surface line nearest straight up, a few heights on it.
+            const Eigen::Vector3d u = r.transpose() * up;
+            GraspPlacement placement;
+            placement.angle_rad = std::atan2(u.y(), u.x());
+            if (pitched_pass) {
+                // The approach turned about the closing direction towards
+                // -up, within the limit.
+                const double max_pitch = params_.max_pinch_pitch_deg * M_PI / 180.0;
+                placement.pitch_rad = std::clamp(std::atan2(u.z(), std::hypot(u.x(), u.y())), -max_pitch, max_pitch);
+                if (std::abs(placement.pitch_rad) < M_PI / 180.0) {
+                    continue;  // no straighter than square
+                }
+            }
+            const auto consider_at = [&](double z) {
+                placement.z = z;
+                consider(finder, detection, gi, d.T_base_part, placement, best);
+            };
+            if (!d.complete && on_seen_stretch(d, part, grasp, grippers_.grippers[grasp.gripper_index])) {
+                // Not fixed along the axis: only where the surface was seen.
+                consider_at(d.seen_z_mm);
+                continue;
+            }
+            const int n = std::max(1, params_.side_heights);
+            for (int h = 0; h < n; ++h) {
+                consider_at(n == 1 ? 0.5 * (grasp.z_min + grasp.z_max)
+                                   : grasp.z_min + (grasp.z_max - grasp.z_min) * h / (n - 1));
+            }
+        } else if (grasp.region == GraspRegion::faces) {
+            for (int f = 0; f < 6; ++f) {
+                const auto face = static_cast<PartFace>(f);
+                if (!grasp.allows(face) || (r * face_normal(face)).z() <= 0.2) {
+                    continue;
+                }
+                GraspPlacement placement;
+                placement.face = face;
+                consider(finder, detection, gi, d.T_base_part, placement, best);
+            }
+        } else {
+            // A point grasp, over the part's symmetry.
+            const GraspPlacement placement;
+            switch (part.symmetry) {
+            case Symmetry::none:
+                consider(finder, detection, gi, d.T_base_part, placement, best);
+                break;
+            case Symmetry::half_turns:
+                consider(finder, detection, gi, d.T_base_part, placement, best);
+                for (int a = 0; a < 3; ++a) {
+                    consider(finder, detection, gi, turned(d.T_base_part, Eigen::Vector3d::Unit(a), M_PI), placement,
+                             best);
+                }
+                break;
+            case Symmetry::axial:
+            case Symmetry::axial_flip:
+                for (int step = 0; step < 12; ++step) {
+                    const Eigen::Isometry3d t = turned(d.T_base_part, Eigen::Vector3d::UnitZ(), step * M_PI / 6);
+                    consider(finder, detection, gi, t, placement, best);
+                    if (part.symmetry == Symmetry::axial_flip) {
+                        consider(finder, detection, gi, turned(t, Eigen::Vector3d::UnitX(), M_PI), placement, best);
+                    }
+                }
+                break;
+            case Symmetry::full: {
+                // Turn the part so the grasp approaches straight down.
+                Eigen::Isometry3d t = d.T_base_part;
+                t.linear() = rotation_onto(grasp.approach.normalized(), -up);
+                consider(finder, detection, gi, t, placement, best);
+                break;
+            }
+            }
+        }
+    }
+}
+
 void PickPlanner::plan(const PartFinder& finder) {
     pick_count_ = 0;
     rejected_count_ = 0;
@@ -243,76 +328,16 @@ void PickPlanner::plan(const PartFinder& finder) {
         others_.push_back({parts_.parts[static_cast<std::size_t>(d.part)].shape, d.T_base_part});
     }
     index_cloud(finder.working_cloud());
-    const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
     for (std::size_t k = 0; k < detections.size(); ++k) {
-        const Detection& d = detections[k];
-        const PartModel& part = parts_.parts[static_cast<std::size_t>(d.part)];
         PickCandidate best;
         const int detection = static_cast<int>(k);
-        for (std::size_t g = 0; g < part.grasps.size(); ++g) {
-            const GraspModel& grasp = part.grasps[g];
-            const int gi = static_cast<int>(g);
-            const Eigen::Matrix3d r = d.T_base_part.linear();
-            if (grasp.region == GraspRegion::side) {
-                // The surface line nearest straight up, a few heights on it.
-                const Eigen::Vector3d u = r.transpose() * up;
-                GraspPlacement placement;
-                placement.angle_rad = std::atan2(u.y(), u.x());
-                if (!d.complete && on_seen_stretch(d, part, grasp, grippers_.grippers[grasp.gripper_index])) {
-                    // Not fixed along the axis: only where the surface was seen.
-                    placement.z = d.seen_z_mm;
-                    consider(finder, detection, gi, d.T_base_part, placement, best);
-                    continue;
-                }
-                const int n = std::max(1, params_.side_heights);
-                for (int h = 0; h < n; ++h) {
-                    placement.z = n == 1 ? 0.5 * (grasp.z_min + grasp.z_max)
-                                         : grasp.z_min + (grasp.z_max - grasp.z_min) * h / (n - 1);
-                    consider(finder, detection, gi, d.T_base_part, placement, best);
-                }
-            } else if (grasp.region == GraspRegion::faces) {
-                for (int f = 0; f < 6; ++f) {
-                    const auto face = static_cast<PartFace>(f);
-                    if (!grasp.allows(face) || (r * face_normal(face)).z() <= 0.2) {
-                        continue;
-                    }
-                    GraspPlacement placement;
-                    placement.face = face;
-                    consider(finder, detection, gi, d.T_base_part, placement, best);
-                }
-            } else {
-                // A point grasp, over the part's symmetry.
-                const GraspPlacement placement;
-                switch (part.symmetry) {
-                case Symmetry::none:
-                    consider(finder, detection, gi, d.T_base_part, placement, best);
-                    break;
-                case Symmetry::half_turns:
-                    consider(finder, detection, gi, d.T_base_part, placement, best);
-                    for (int a = 0; a < 3; ++a) {
-                        consider(finder, detection, gi, turned(d.T_base_part, Eigen::Vector3d::Unit(a), M_PI),
-                                 placement, best);
-                    }
-                    break;
-                case Symmetry::axial:
-                case Symmetry::axial_flip:
-                    for (int step = 0; step < 12; ++step) {
-                        const Eigen::Isometry3d t = turned(d.T_base_part, Eigen::Vector3d::UnitZ(), step * M_PI / 6);
-                        consider(finder, detection, gi, t, placement, best);
-                        if (part.symmetry == Symmetry::axial_flip) {
-                            consider(finder, detection, gi, turned(t, Eigen::Vector3d::UnitX(), M_PI), placement, best);
-                        }
-                    }
-                    break;
-                case Symmetry::full: {
-                    // Turn the part so the grasp approaches straight down.
-                    Eigen::Isometry3d t = d.T_base_part;
-                    t.linear() = rotation_onto(grasp.approach.normalized(), -up);
-                    consider(finder, detection, gi, t, placement, best);
-                    break;
-                }
-                }
-            }
+        // Square to the surface first; a side pinch turned towards straight
+        // down only for a part nothing else can take (a wall or neighbour
+        // where the surface normal leans): its pads meet the shaft on a
+        // slant, a less sure hold.
+        consider_grasps(finder, detection, false, best);
+        if (best.detection < 0) {
+            consider_grasps(finder, detection, true, best);
         }
         if (best.detection >= 0 && pick_count_ < picks_.size()) {
             picks_[pick_count_++] = best;

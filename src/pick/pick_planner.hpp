@@ -37,6 +37,11 @@ struct PickParams {
     // A few stray points (mixed pixels at edges) are no collision.
     int max_colliding_points = 3;
     int side_heights = 3;  // placements along the axis of a side grasp
+    // A side pinch on a leaning shaft that no grasp square to its surface
+    // can take is tried with the approach turned about the closing
+    // direction towards straight down, by up to this much (a wall or a
+    // neighbour on the side the surface normal leans to).
+    double max_pinch_pitch_deg = 30.0;
     // Parts whose centre lies this close to a picked one are disturbed
     // (not offered again from the same scan).
     double disturbed_radius_mm = 60.0;
@@ -78,6 +83,9 @@ public:
     bool available(std::size_t pick) const { return pick < pick_count_ && !used_[pick]; }
 
 private:
+    // Every grasp of the detection's part at its placements; with
+    // `pitched_pass`, only side pinches, turned towards straight down.
+    void consider_grasps(const PartFinder& finder, int detection, bool pitched_pass, PickCandidate& best);
     void consider(const PartFinder& finder, int detection, int grasp, const Eigen::Isometry3d& T_base_part,
                   const GraspPlacement& placement, PickCandidate& best);
     void index_cloud(const cloud::OrganisedCloud& cloud);

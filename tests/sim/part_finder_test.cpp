@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "drivers/sim/sim_picking.hpp"
 #include "drivers/sim/sim_scan.hpp"
 #include "drivers/sim/solid.hpp"
 #include "drivers/sim/world.hpp"
@@ -177,6 +178,55 @@ TEST(PartFinderSimulated, UnknownObjectsAreCountedNeverGuessed) {
     PickPlanner planner(models().parts, models().grippers, finder.working_cloud().points.size());
     planner.plan(finder);
     EXPECT_EQ(planner.picks().size(), 0u);
+}
+
+// A bolt leaning 27 degrees with its head down towards the +x wall: every
+// grasp square to its surface comes in over that wall. The pinch turned
+// about its closing direction comes straight down instead, the fingers
+// still closing across the shank; the simulator's truth holds it.
+TEST(PartFinderSimulated, ALeaningShaftByTheWallIsPinchedFromStraightAbove) {
+    sim::SceneConfig scene = sim::default_scene();
+    sim::PileResult pile;
+    sim::PlacedPart bolt;
+    bolt.id = 1;
+    for (std::size_t k = 0; k < scene.parts.size(); ++k) {
+        if (scene.parts[k].name == "bolt_m12") {
+            bolt.template_index = static_cast<int>(k);
+            bolt.shape = scene.parts[k].shape;
+        }
+    }
+    const double lean = 27.0 * M_PI / 180.0;
+    const Eigen::Vector3d axis(std::cos(lean), 0.0, -std::sin(lean));
+    bolt.T_base_part.linear() << Eigen::Vector3d::UnitY().cross(axis), Eigen::Vector3d::UnitY(), axis;
+    bolt.T_base_part.translation() = Eigen::Vector3d(728.0, 0.0, 72.0);
+    bolt.albedo = 0.55;
+    pile.parts.push_back(bolt);
+    Scanned s;
+    s.world = std::make_unique<sim::SimWorld>(scene, pile);
+    s.scan = sim::scan_simulated(*s.world, sim::precise_pattern_set());
+    PartFinder finder(s.scan.camera_cloud.width, s.scan.camera_cloud.height, models().parts);
+    finder.find(s.scan.camera_cloud, s.scan.white, s.world->rig().T_base_camera, bin_of(scene));
+    ASSERT_EQ(finder.detections().size(), 1u);
+    const PartModel& part = models().parts.parts[static_cast<std::size_t>(finder.detections()[0].part)];
+    ASSERT_EQ(part.name, "bolt_m12");
+
+    PickParams square;
+    square.max_pinch_pitch_deg = 0.0;
+    PickPlanner square_planner(models().parts, models().grippers, finder.working_cloud().points.size(), square);
+    square_planner.plan(finder);
+    EXPECT_EQ(square_planner.picks().size(), 0u) << "square to the surface, every grasp meets the wall";
+
+    PickPlanner planner(models().parts, models().grippers, finder.working_cloud().points.size());
+    planner.plan(finder);
+    ASSERT_EQ(planner.picks().size(), 1u);
+    const PickCandidate& pick = planner.picks()[0];
+    const GraspModel& grasp = part.grasps[static_cast<std::size_t>(pick.grasp)];
+    EXPECT_EQ(grasp.name, "shank_pinch");
+    EXPECT_LT(approach_angle_deg(pick.T_base_tool), 3.0);
+    EXPECT_LT(std::abs(pick.T_base_tool.linear().col(0).dot(axis)), 0.05) << "the fingers close across the shank";
+    const sim::PickJudgment judged = sim::judge_pick(s.world->parts(), scene.bin, pick.T_base_tool, grasp,
+                                                     models().grippers.grippers[grasp.gripper_index]);
+    EXPECT_EQ(judged.outcome, sim::PickOutcome::held) << sim::pick_outcome_name(judged.outcome);
 }
 
 TEST(PartFinderSimulated, SameAnswerTwiceAndNoAllocationInARepeatedFind) {
