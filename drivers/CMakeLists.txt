@@ -43,3 +43,7 @@ target_link_libraries(binlight_drivers_can PUBLIC binlight_hal binlight_protocol
 # The replay camera: captures played back through the cell.
 add_library(binlight_drivers_replay STATIC replay/replay_camera.cpp replay/replay_overlay.cpp)
 target_link_libraries(binlight_drivers_replay PUBLIC binlight_hal binlight_capture PRIVATE opencv_core)
+
+# GigE Vision and USB3 Vision cameras through Aravis 0.8.
+add_library(binlight_drivers_aravis STATIC aravis/aravis_camera.cpp)
+target_link_libraries(binlight_drivers_aravis PUBLIC binlight_hal PRIVATE PkgConfig::ARAVIS)

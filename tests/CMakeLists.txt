@@ -131,3 +131,8 @@ add_dependencies(diagnostic_test binlight)
 if(BINLIGHT_SANITIZE)
   target_compile_options(diagnostic_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+# The Aravis camera driver against Aravis's fake GigE Vision camera on the
+# loopback interface (aravis-tools); skips without it. The fake camera
+# answers on the fixed GVCP port 3956, so these tests run one at a time.
+binlight_test(aravis_test SOURCES drivers/aravis_test.cpp LIBS binlight_drivers_aravis binlight_drivers_system
+              LABELS aravis PREFIX drivers. PROPERTIES RUN_SERIAL TRUE)

@@ -17,6 +17,10 @@ packages=(
   # real peers for the robot-link tests and bench sessions: a Modbus master,
   # linked pty pairs for serial and Modbus RTU
   mbpoll socat
+  # the test peer of the Aravis camera driver: arv-fake-gv-camera-0.8, a
+  # GigE Vision camera on the loopback interface (Debian ships it in
+  # aravis-tools, not aravis-tools-cli)
+  aravis-tools
 )
 
 sudo=""
