@@ -47,3 +47,12 @@ target_link_libraries(binlight_drivers_replay PUBLIC binlight_hal binlight_captu
 # GigE Vision and USB3 Vision cameras through Aravis 0.8.
 add_library(binlight_drivers_aravis STATIC aravis/aravis_camera.cpp)
 target_link_libraries(binlight_drivers_aravis PUBLIC binlight_hal PRIVATE PkgConfig::ARAVIS)
+
+# Trigger, ready and advance lines on a GPIO chip through libgpiod 1.6, and
+# the DLP projector stepped through its stored sequence by them. The
+# sources are also compiled into the gpiod test, which links a stand-in for
+# libgpiod (tests/support/gpiod_standin.cpp) instead.
+set(BINLIGHT_GPIOD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/gpiod/gpiod_lines.cpp
+                           ${CMAKE_CURRENT_SOURCE_DIR}/gpiod/dlp_projector.cpp PARENT_SCOPE)
+add_library(binlight_drivers_gpiod STATIC gpiod/gpiod_lines.cpp gpiod/dlp_projector.cpp)
+target_link_libraries(binlight_drivers_gpiod PUBLIC binlight_hal PRIVATE PkgConfig::LIBGPIOD)

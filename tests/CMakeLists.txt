@@ -136,3 +136,14 @@ endif()
 # answers on the fixed GVCP port 3956, so these tests run one at a time.
 binlight_test(aravis_test SOURCES drivers/aravis_test.cpp LIBS binlight_drivers_aravis binlight_drivers_system
               LABELS aravis PREFIX drivers. PROPERTIES RUN_SERIAL TRUE)
+# The gpiod lines and the DLP projector through the libgpiod calls they
+# make, on an in-memory stand-in for libgpiod: the kernels of the
+# development machines have no GPIO (no gpiochip, no gpio-sim). The driver
+# sources are built into this test and the stand-in, a shared library, is
+# linked in place of libgpiod; nothing is preloaded, so it runs under the
+# sanitizers too.
+add_library(binlight_gpiod_standin SHARED support/gpiod_standin.cpp)
+target_link_libraries(binlight_gpiod_standin PRIVATE binlight_options Threads::Threads)
+target_include_directories(binlight_gpiod_standin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+binlight_test(gpiod_test SOURCES drivers/gpiod_test.cpp ${BINLIGHT_GPIOD_SOURCES}
+              LIBS binlight_hal binlight_gpiod_standin LABELS unit PREFIX drivers.)
