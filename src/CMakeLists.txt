@@ -45,7 +45,8 @@ add_library(binlight_diagnostic_protocol STATIC daemon/diagnostic_protocol.cpp)
 target_link_libraries(binlight_diagnostic_protocol PUBLIC binlight_options)
 
 add_library(binlight_cli_commands STATIC cli/decode_command.cpp cli/line_decode_command.cpp cli/stripe_scan.cpp
-                                     cli/process_command.cpp cli/daemon_client.cpp cli/diagnostic_commands.cpp)
+                                     cli/process_command.cpp cli/daemon_client.cpp cli/diagnostic_commands.cpp
+                                     cli/patterns_command.cpp)
 target_link_libraries(binlight_cli_commands
   PUBLIC binlight_light binlight_capture binlight_cell binlight_pick binlight_diagnostic_protocol
   PRIVATE binlight_util nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
@@ -60,11 +61,12 @@ install(TARGETS binlight RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The cell daemon: the threads, the I/O loop and the device wiring.
 add_library(binlight_daemon STATIC daemon/cell_runtime.cpp daemon/io_loop.cpp daemon/cell_devices.cpp
-                            daemon/sim_cell.cpp daemon/replay_cell.cpp daemon/truth_judge.cpp daemon/scan_recorder.cpp
+                            daemon/sim_cell.cpp daemon/replay_cell.cpp daemon/real_cell.cpp daemon/truth_judge.cpp daemon/scan_recorder.cpp
                             daemon/replay_queue.cpp
                             daemon/diagnostic_server.cpp)
 target_link_libraries(binlight_daemon PUBLIC binlight_cell binlight_protocol binlight_drivers_net binlight_drivers_serial
-                      binlight_drivers_modbus binlight_drivers_can binlight_drivers_replay binlight_sim
+                      binlight_drivers_modbus binlight_drivers_can binlight_drivers_replay binlight_drivers_aravis
+                      binlight_drivers_gpiod binlight_sim
                       binlight_sim_picking
                       binlight_diagnostic_protocol Threads::Threads
                       PRIVATE binlight_cli_commands nlohmann_json::nlohmann_json opencv_core)

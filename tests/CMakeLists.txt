@@ -147,3 +147,13 @@ target_link_libraries(binlight_gpiod_standin PRIVATE binlight_options Threads::T
 target_include_directories(binlight_gpiod_standin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 binlight_test(gpiod_test SOURCES drivers/gpiod_test.cpp ${BINLIGHT_GPIOD_SOURCES}
               LIBS binlight_hal binlight_gpiod_standin LABELS unit PREFIX drivers.)
+# The real cell: its configuration, the example real cell, its devices
+# failing with the reason, `binlight patterns`. One test starts the fake
+# GigE Vision camera on its fixed port: run alone.
+binlight_test(real_cell_test SOURCES daemon/real_cell_test.cpp
+              LIBS binlight_daemon binlight_cli_commands binlight_drivers_system binlight_util opencv_core
+                   opencv_imgcodecs
+              LABELS unit PREFIX daemon. PROPERTIES RUN_SERIAL TRUE)
+target_compile_definitions(real_cell_test PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:binlightd>"
+                                                  BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(real_cell_test binlightd)

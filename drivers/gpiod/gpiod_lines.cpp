@@ -126,13 +126,13 @@ hal::Status GpiodLines::pulse(gpiod_line* line, hal::Nanoseconds width) {
 
 hal::Status GpiodLines::pulse_trigger(hal::Nanoseconds width) {
     const hal::Status status = pulse(trigger_, width);
-    trigger_pulses_ += status == hal::Status::ok ? 1 : 0;
+    trigger_pulses_.fetch_add(status == hal::Status::ok ? 1 : 0, std::memory_order_relaxed);
     return status;
 }
 
 hal::Status GpiodLines::pulse_advance(hal::Nanoseconds width) {
     const hal::Status status = pulse(advance_, width);
-    advance_pulses_ += status == hal::Status::ok ? 1 : 0;
+    advance_pulses_.fetch_add(status == hal::Status::ok ? 1 : 0, std::memory_order_relaxed);
     return status;
 }
 

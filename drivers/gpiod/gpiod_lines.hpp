@@ -13,6 +13,7 @@
 // are inverted by the kernel (GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW): the
 // code speaks of active and inactive only.
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -54,8 +55,9 @@ public:
     hal::Status pulse_advance(hal::Nanoseconds width);
     bool has_advance() const { return advance_ != nullptr; }
     bool has_ready() const { return ready_ != nullptr; }
-    std::uint64_t trigger_pulses() const { return trigger_pulses_; }
-    std::uint64_t advance_pulses() const { return advance_pulses_; }
+    // Read from any thread (the daemon's summary).
+    std::uint64_t trigger_pulses() const { return trigger_pulses_.load(std::memory_order_relaxed); }
+    std::uint64_t advance_pulses() const { return advance_pulses_.load(std::memory_order_relaxed); }
 
 private:
     hal::Status pulse(gpiod_line* line, hal::Nanoseconds width);
@@ -65,8 +67,8 @@ private:
     gpiod_line* trigger_ = nullptr;
     gpiod_line* ready_ = nullptr;
     gpiod_line* advance_ = nullptr;
-    std::uint64_t trigger_pulses_ = 0;
-    std::uint64_t advance_pulses_ = 0;
+    std::atomic<std::uint64_t> trigger_pulses_{0};
+    std::atomic<std::uint64_t> advance_pulses_{0};
 };
 
 // Spins until `deadline` on CLOCK_MONOTONIC, sleeping through all but the

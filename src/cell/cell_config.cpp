@@ -2,7 +2,9 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <sstream>
+#include <utility>
 
 #include "light/code_table.hpp"
 #include "util/config_reader.hpp"
@@ -16,7 +18,7 @@ namespace {
 void read_devices(ConfigTable& root, const fs::path& base_dir, CellConfig& config) {
     ConfigTable camera = root.table("camera");
     CameraConfig& c = config.camera;
-    c.driver = camera.string("driver", c.driver, {"sim", "replay"});
+    c.driver = camera.string("driver", c.driver, {"sim", "replay", "aravis"});
     const std::string replay = camera.string("replay", "");
     if (c.driver == "replay" && replay.empty()) {
         camera.report("replay", "the replay camera needs the capture to play back");
@@ -25,14 +27,85 @@ void read_devices(ConfigTable& root, const fs::path& base_dir, CellConfig& confi
     c.exposure_us = camera.number("exposure_us", c.exposure_us, 1.0, 1e7);
     c.gain_db = camera.number("gain_db", c.gain_db, 0.0, 48.0);
     c.frame_timeout_ms = camera.number("frame_timeout_ms", c.frame_timeout_ms, 1.0, 60000.0);
+    const std::string calibration = camera.string("calibration", "");
+    if (c.driver == "aravis" && calibration.empty() && !camera.reported("calibration")) {
+        camera.report("calibration", "the aravis camera needs the rig calibration to triangulate with");
+    }
+    c.calibration = calibration.empty() ? fs::path() : base_dir / calibration;
+    c.device = camera.string("device", c.device);
+    c.pixel_format = camera.string("pixel_format", c.pixel_format, {"mono8", "mono12", "mono16"});
+    c.width = static_cast<int>(camera.integer("width", c.width, 0, 65535));
+    c.height = static_cast<int>(camera.integer("height", c.height, 0, 65535));
+    c.offset_x = static_cast<int>(camera.integer("offset_x", c.offset_x, 0, 65535));
+    c.offset_y = static_cast<int>(camera.integer("offset_y", c.offset_y, 0, 65535));
+    c.trigger_source = camera.string("trigger_source", c.trigger_source);
+    if (c.trigger_source.empty() && !camera.reported("trigger_source")) {
+        camera.report("trigger_source", "expected \"Software\" or the camera's trigger input, e.g. \"Line0\"");
+    }
+    c.packet_size = static_cast<int>(camera.integer("packet_size", c.packet_size, 0, 16384));
+    // The smallest packet a GigE Vision camera must take (GigE Vision 2.0).
+    if (c.packet_size > 0 && c.packet_size < 576) {
+        camera.report("packet_size", "0 (negotiated) or 576 .. 16384 bytes");
+    }
+    c.packet_resend = camera.boolean("packet_resend", c.packet_resend);
+    c.stream_buffers = static_cast<int>(camera.integer("stream_buffers", c.stream_buffers, 2, 64));
     camera.finish();
 
     ConfigTable projector = root.table("projector");
     ProjectorConfig& p = config.projector;
-    p.driver = projector.string("driver", p.driver, {"sim"});
+    p.driver = projector.string("driver", p.driver, {"sim", "gpiod"});
     p.ready_timeout_ms = projector.number("ready_timeout_ms", p.ready_timeout_ms, 0.1, 10000.0);
     p.trigger_pulse_us = projector.number("trigger_pulse_us", p.trigger_pulse_us, 1.0, 100000.0);
     p.frame_period_ms = projector.number("frame_period_ms", p.frame_period_ms, 0.0, 10000.0);
+    p.gpio_chip = projector.string("gpio_chip", p.gpio_chip);
+    p.trigger_line = static_cast<int>(projector.integer("trigger_line", p.trigger_line, -1, 1023));
+    p.trigger_active_low = projector.boolean("trigger_active_low", p.trigger_active_low);
+    p.advance_line = static_cast<int>(projector.integer("advance_line", p.advance_line, -1, 1023));
+    p.advance_active_low = projector.boolean("advance_active_low", p.advance_active_low);
+    p.advance_pulse_us = projector.number("advance_pulse_us", p.advance_pulse_us, 1.0, 100000.0);
+    p.ready_signal = projector.string("ready_signal", p.ready_signal, {"line", "none"});
+    p.ready_line = static_cast<int>(projector.integer("ready_line", p.ready_line, -1, 1023));
+    p.ready_active_low = projector.boolean("ready_active_low", p.ready_active_low);
+    p.settle_us = projector.number("settle_us", p.settle_us, 0.0, 1e6);
+    p.stored_patterns = static_cast<int>(projector.integer("stored_patterns", p.stored_patterns, 0, 4096));
+    if (p.driver == "gpiod") {
+        const auto require = [&projector](const char* key, bool missing, const char* what) {
+            if (missing && !projector.reported(key)) {
+                projector.report(key, what);
+            }
+        };
+        require("gpio_chip", p.gpio_chip.empty(), "the gpiod projector needs its GPIO chip, e.g. \"gpiochip0\"");
+        require("trigger_line", p.trigger_line < 0, "the gpiod projector needs the camera's trigger line (0 .. 1023)");
+        require("advance_line", p.advance_line < 0,
+                "the gpiod projector needs the line that steps its stored sequence (0 .. 1023)");
+        require("ready_line", p.ready_signal == "line" && p.ready_line < 0 && !projector.reported("ready_signal"),
+                "ready_signal = \"line\" needs the projector's ready line (0 .. 1023), or set ready_signal = "
+                "\"none\"");
+        require("stored_patterns", p.stored_patterns < 1,
+                "the gpiod projector needs the number of patterns flashed into it (binlight patterns)");
+        // Each line is one wire: two roles on one line is a wiring mistake.
+        const std::pair<const char*, int> lines[] = {{"trigger_line", p.trigger_line},
+                                                     {"advance_line", p.advance_line},
+                                                     {"ready_line", p.ready_signal == "line" ? p.ready_line : -1}};
+        for (std::size_t a = 0; a < std::size(lines); ++a) {
+            for (std::size_t b = 0; b < a; ++b) {
+                if (lines[a].second >= 0 && lines[a].second == lines[b].second && !projector.reported(lines[a].first) &&
+                    !projector.reported(lines[b].first)) {
+                    projector.report(lines[a].first,
+                                     "line " + std::to_string(lines[a].second) + " is already the " + lines[b].first);
+                }
+            }
+        }
+    }
+    // The real cell is both: a camera that waits on a trigger line and a
+    // projector that drives it.
+    if (!camera.reported("driver") && !projector.reported("driver") &&
+        (c.driver == "aravis") != (p.driver == "gpiod")) {
+        projector.report("driver", c.driver == "aravis"
+                                       ? "the aravis camera goes with the gpiod projector: set driver = \"gpiod\""
+                                       : "the gpiod projector goes with the aravis camera: set camera.driver = "
+                                         "\"aravis\"");
+    }
     projector.finish();
 
     ConfigTable sim = root.table("sim");

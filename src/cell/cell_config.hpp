@@ -23,18 +23,42 @@
 namespace binlight::cell {
 
 struct CameraConfig {
-    std::string driver = "sim";    // sim | replay
+    std::string driver = "sim";    // sim | replay | aravis
     std::filesystem::path replay;  // replay: the capture to play back
     double exposure_us = 8000.0;
     double gain_db = 0.0;
     double frame_timeout_ms = 1000.0;  // a frame later than this is a hardware fault
+    // aravis: a GigE Vision / USB3 Vision camera
+    std::filesystem::path calibration;   // the rig calibration (binlight TOML), absolute
+    std::string device;                  // Aravis device id or address; empty: the first camera found
+    std::string pixel_format = "mono8";  // mono8 | mono12 | mono16
+    int width = 0;                       // region of interest; 0: the calibrated camera's size
+    int height = 0;
+    int offset_x = 0;
+    int offset_y = 0;
+    std::string trigger_source = "Line0";  // the camera's TriggerSource: "Software" or its input line
+    int packet_size = 0;                   // GigE bytes per packet; 0: negotiated
+    bool packet_resend = true;
+    int stream_buffers = 8;
 };
 
 struct ProjectorConfig {
-    std::string driver = "sim";  // sim
+    std::string driver = "sim";  // sim | gpiod
     double ready_timeout_ms = 200.0;
     double trigger_pulse_us = 100.0;
     double frame_period_ms = 0.0;  // 0: as fast as the camera delivers
+    // gpiod: lines on a GPIO chip, a DLP projector stepping its stored sequence
+    std::string gpio_chip;  // gpiochip name, path, label or number
+    int trigger_line = -1;  // to the camera's trigger input
+    bool trigger_active_low = false;
+    int advance_line = -1;  // to the projector's trigger input: next stored pattern
+    bool advance_active_low = false;
+    double advance_pulse_us = 20.0;
+    std::string ready_signal = "line";  // line: wait for ready_line | none: settle_us only
+    int ready_line = -1;
+    bool ready_active_low = false;
+    double settle_us = 0.0;   // after stepping, before the camera is triggered
+    int stored_patterns = 0;  // patterns flashed into the projector
 };
 
 struct SimConfig {

@@ -6,6 +6,7 @@
 //   binlight process CAPTURE [--config FILE] [--part NAME] [--json] [--png OUT.png]
 //   binlight status [--json] | watch | scan | next | save | dump | record | io | replay | metrics  [--socket PATH]
 //   binlight config check FILE [--set section.key=value ...]
+//   binlight patterns CONFIG --out DIR [--width W --height H] [--set section.key=value ...]
 //
 // Exit codes: 0 ok, 1 error or the daemon said no, 2 usage, 3 binlightd not
 // running, 4 permission denied (docs/diagnostics.md).
@@ -20,6 +21,7 @@
 #include "cli/daemon_client.hpp"
 #include "cli/decode_command.hpp"
 #include "cli/diagnostic_commands.hpp"
+#include "cli/patterns_command.hpp"
 #include "cli/process_command.hpp"
 
 int main(int argc, char** argv) {
@@ -130,6 +132,17 @@ int main(int argc, char** argv) {
     check_command->add_option("file", config_file, "the cell configuration")->required();
     check_command->add_option("--set", overrides, "override a key: section.key=value (link.0.port=50300)");
 
+    binlight::cli::PatternsCommandOptions patterns;
+    CLI::App* patterns_command =
+        app.add_subcommand("patterns", "write the cell's pattern sequence as the images to flash into a DLP projector");
+    patterns_command->add_option("config", patterns.config, "the cell configuration")->required();
+    patterns_command->add_option("--out", patterns.out, "folder for the images and patterns.toml")->required();
+    patterns_command
+        ->add_option("--width", patterns.width, "the projector's width (default: camera.calibration's projector)")
+        ->check(CLI::Range(1, 16384));
+    patterns_command->add_option("--height", patterns.height, "the projector's height")->check(CLI::Range(1, 16384));
+    patterns_command->add_option("--set", patterns.overrides, "override a key: section.key=value");
+
     // Usage errors exit 2, whatever CLI11's own code for them.
     try {
         app.parse(argc, argv);
@@ -167,6 +180,13 @@ int main(int argc, char** argv) {
     }
     if (metrics_command->parsed()) {
         return binlight::cli::run_metrics(diagnostic, std::cout, std::cerr);
+    }
+    if (patterns_command->parsed()) {
+        if ((patterns.width > 0) != (patterns.height > 0)) {
+            std::cerr << "binlight: patterns: give both --width and --height, or neither\n";
+            return binlight::cli::kExitUsage;
+        }
+        return binlight::cli::run_patterns(patterns, std::cout, std::cerr);
     }
     if (check_command->parsed()) {
         return binlight::cli::run_config_check(config_file, overrides, std::cout, std::cerr);

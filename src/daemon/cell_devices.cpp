@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "daemon/real_cell.hpp"
 #include "daemon/replay_cell.hpp"
 #include "daemon/sim_cell.hpp"
 
@@ -10,6 +11,9 @@ namespace binlight::daemon {
 
 std::unique_ptr<CellDevices> make_cell_devices(const cell::CellConfig& config, const pick::PartLibrary& parts,
                                                const pick::GripperLibrary& grippers, hal::Clock& clock) {
+    if (config.camera.driver == "aravis") {
+        return std::make_unique<RealCell>(config, clock);
+    }
     if (config.camera.driver == "replay") {
         return std::make_unique<ReplayCell>(config, parts, grippers, clock);
     }

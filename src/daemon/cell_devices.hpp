@@ -1,7 +1,8 @@
 #pragma once
 // The devices a daemon drives, chosen by the config's camera.driver: the
 // simulated cell (a world rendered as the scan runs, which the robot's
-// picks change) or the replay cell (captures played back). Either hands
+// picks change), the replay cell (captures played back) or the real cell
+// (an Aravis camera and a GPIO-stepped DLP projector). Each hands
 // the runtime the hal/ camera, projector and trigger lines, and the rig
 // calibration the pipeline triangulates with.
 
