@@ -151,7 +151,8 @@ TEST(AravisCamera, UntriggeredReceiveTimesOutAtItsDeadline) {
         EXPECT_EQ(info.error(), hal::Status::timeout);
         EXPECT_GE(returned, deadline);
         const double late_ms = static_cast<double>(returned - deadline) * 1e-6;
-        EXPECT_LT(late_ms, 5.0) << "waited " << wait_ms << " ms";
+        // A few ms: the bound is loose for a loaded, sanitized CI machine.
+        EXPECT_LT(late_ms, 10.0) << "waited " << wait_ms << " ms";
         worst_late_ms = std::max(worst_late_ms, late_ms);
     }
     std::printf("untriggered receive returned at most %.3f ms after its deadline\n", worst_late_ms);

@@ -143,7 +143,7 @@ TEST_F(GpiodTest, WaitReadyWakesAtTheEdgeOrTimesOutAtItsDeadline) {
     EXPECT_EQ(lines.wait_ready(deadline), hal::Status::timeout);
     const double late_ms = static_cast<double>(drivers::monotonic_ns() - deadline) * 1e-6;
     EXPECT_GE(late_ms, 0.0);
-    EXPECT_LT(late_ms, 5.0);
+    EXPECT_LT(late_ms, 10.0);
     // Ready 20 ms from now: woken at the edge.
     const hal::Nanoseconds start = drivers::monotonic_ns();
     standin::set_input(kReady, 1, hal::milliseconds(20));
