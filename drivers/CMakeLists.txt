@@ -43,3 +43,16 @@ target_link_libraries(binlight_drivers_can PUBLIC binlight_hal binlight_protocol
 # The replay camera: captures played back through the cell.
 add_library(binlight_drivers_replay STATIC replay/replay_camera.cpp replay/replay_overlay.cpp)
 target_link_libraries(binlight_drivers_replay PUBLIC binlight_hal binlight_capture PRIVATE opencv_core)
+
+# GigE Vision and USB3 Vision cameras through Aravis 0.8.
+add_library(binlight_drivers_aravis STATIC aravis/aravis_camera.cpp)
+target_link_libraries(binlight_drivers_aravis PUBLIC binlight_hal PRIVATE PkgConfig::ARAVIS)
+
+# Trigger, ready and advance lines on a GPIO chip through libgpiod 1.6, and
+# the DLP projector stepped through its stored sequence by them. The
+# sources are also compiled into the gpiod test, which links a stand-in for
+# libgpiod (tests/support/gpiod_standin.cpp) instead.
+set(BINLIGHT_GPIOD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/gpiod/gpiod_lines.cpp
+                           ${CMAKE_CURRENT_SOURCE_DIR}/gpiod/dlp_projector.cpp PARENT_SCOPE)
+add_library(binlight_drivers_gpiod STATIC gpiod/gpiod_lines.cpp gpiod/dlp_projector.cpp)
+target_link_libraries(binlight_drivers_gpiod PUBLIC binlight_hal PRIVATE PkgConfig::LIBGPIOD)

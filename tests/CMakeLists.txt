@@ -133,3 +133,29 @@ add_dependencies(diagnostic_test binlight)
 if(BINLIGHT_SANITIZE)
   target_compile_options(diagnostic_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+# The Aravis camera driver against Aravis's fake GigE Vision camera on the
+# loopback interface (aravis-tools); skips without it. The fake camera
+# answers on the fixed GVCP port 3956, so these tests run one at a time.
+binlight_test(aravis_test SOURCES drivers/aravis_test.cpp LIBS binlight_drivers_aravis binlight_drivers_system
+              LABELS aravis PREFIX drivers. PROPERTIES RUN_SERIAL TRUE)
+# The gpiod lines and the DLP projector through the libgpiod calls they
+# make, on an in-memory stand-in for libgpiod: the kernels of the
+# development machines have no GPIO (no gpiochip, no gpio-sim). The driver
+# sources are built into this test and the stand-in, a shared library, is
+# linked in place of libgpiod; nothing is preloaded, so it runs under the
+# sanitizers too.
+add_library(binlight_gpiod_standin SHARED support/gpiod_standin.cpp)
+target_link_libraries(binlight_gpiod_standin PRIVATE binlight_options Threads::Threads)
+target_include_directories(binlight_gpiod_standin PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+binlight_test(gpiod_test SOURCES drivers/gpiod_test.cpp ${BINLIGHT_GPIOD_SOURCES}
+              LIBS binlight_hal binlight_gpiod_standin LABELS unit PREFIX drivers.)
+# The real cell: its configuration, the example real cell, its devices
+# failing with the reason, `binlight patterns`. One test starts the fake
+# GigE Vision camera on its fixed port: run alone.
+binlight_test(real_cell_test SOURCES daemon/real_cell_test.cpp
+              LIBS binlight_daemon binlight_cli_commands binlight_drivers_system binlight_util opencv_core
+                   opencv_imgcodecs
+              LABELS unit PREFIX daemon. PROPERTIES RUN_SERIAL TRUE)
+target_compile_definitions(real_cell_test PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:binlightd>"
+                                                  BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(real_cell_test binlightd)
