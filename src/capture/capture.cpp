@@ -254,6 +254,25 @@ geom::Pose json_matrix(const nlohmann::json& value, const std::string& where) {
 
 }  // namespace
 
+void write_pattern_set(TomlWriter& out, const light::PatternSetSpec& p) {
+    out.table("pattern_set");
+    out.key("codec", p.codec);
+    out.key("code", light::code_family_name(p.code));
+    out.key("xor_base", p.xor_base);
+    out.key("columns", p.columns);
+    out.key("rows", p.rows);
+    out.key("gray_bits", p.gray_bits);
+    out.key("complements", p.complements);
+    out.key("references", p.references);
+    out.key("phase_steps", p.phase_steps);
+    out.key("phase_period_px", p.phase_period_px);
+    if (p.codec == "line") {
+        out.key("line_first_px", p.line_first_px);
+        out.key("line_step_px", p.line_step_px);
+        out.key("line_width_px", p.line_width_px);
+    }
+}
+
 void write_manifest(const fs::path& file, const Manifest& manifest) {
     TomlWriter out;
     out.comment("binlight capture manifest (docs/capture-format.md)");
@@ -271,23 +290,7 @@ void write_manifest(const fs::path& file, const Manifest& manifest) {
     out.table("projector");
     out.key("width", manifest.projector_width);
     out.key("height", manifest.projector_height);
-    const light::PatternSetSpec& p = manifest.pattern_set;
-    out.table("pattern_set");
-    out.key("codec", p.codec);
-    out.key("code", light::code_family_name(p.code));
-    out.key("xor_base", p.xor_base);
-    out.key("columns", p.columns);
-    out.key("rows", p.rows);
-    out.key("gray_bits", p.gray_bits);
-    out.key("complements", p.complements);
-    out.key("references", p.references);
-    out.key("phase_steps", p.phase_steps);
-    out.key("phase_period_px", p.phase_period_px);
-    if (p.codec == "line") {
-        out.key("line_first_px", p.line_first_px);
-        out.key("line_step_px", p.line_step_px);
-        out.key("line_width_px", p.line_width_px);
-    }
+    write_pattern_set(out, manifest.pattern_set);
     for (const FrameRecord& frame : manifest.frames) {
         out.array_table("frames");
         out.key("file", frame.file);

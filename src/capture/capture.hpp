@@ -25,6 +25,7 @@
 #include "geom/pose.hpp"
 #include "geom/rig.hpp"
 #include "light/pattern.hpp"
+#include "util/toml_writer.hpp"
 
 namespace cv {
 class Mat;
@@ -80,6 +81,9 @@ struct Truth {
 };
 
 void write_manifest(const std::filesystem::path& file, const Manifest& manifest);
+// The [pattern_set] table a manifest has, for any file that names the
+// pattern sequence it holds.
+void write_pattern_set(TomlWriter& out, const light::PatternSetSpec& patterns);
 Manifest read_manifest(const std::filesystem::path& file);
 
 void write_calibration(const std::filesystem::path& file, const geom::RigCalibration& rig);

@@ -90,17 +90,7 @@ int run_patterns(const PatternsCommandOptions& options, std::ostream& out, std::
     toml.key("height", projector.height);
     toml.key("bit_depth", 8);
     toml.key("count", static_cast<std::int64_t>(sequence.size()));
-    toml.table("pattern_set");
-    toml.key("codec", p.codec);
-    toml.key("code", light::code_family_name(p.code));
-    toml.key("xor_base", p.xor_base);
-    toml.key("columns", p.columns);
-    toml.key("rows", p.rows);
-    toml.key("gray_bits", p.gray_bits);
-    toml.key("complements", p.complements);
-    toml.key("references", p.references);
-    toml.key("phase_steps", p.phase_steps);
-    toml.key("phase_period_px", p.phase_period_px);
+    capture::write_pattern_set(toml, p);
     for (std::size_t k = 0; k < sequence.size(); ++k) {
         toml.array_table("patterns");
         toml.key("index", static_cast<std::int64_t>(k));
