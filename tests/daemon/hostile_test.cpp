@@ -619,5 +619,60 @@ TEST_F(HostileTest, ClientsPastTheDescriptorLimitAreClosedAtOnceAndCostNoTime) {
     EXPECT_EQ(daemon_->stop(), 0);
 }
 
+TEST_F(HostileTest, DiagnosticClientsPastTheDescriptorLimitAreClosedAtOnce) {
+    // As for the robot links: with every descriptor taken by robot clients,
+    // a technician's `binlight status` must be refused at once, not left in
+    // the look socket's backlog with the I/O thread waking for it for ever.
+    rlimit saved{};
+    ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &saved), 0);
+    rlimit low = saved;
+    low.rlim_cur = 64;
+    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+    start({"link.0.max_clients=100"});
+    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &saved), 0);
+    if (HasFatalFailure()) {
+        return;
+    }
+    std::vector<std::unique_ptr<RobotClient>> robots;
+    for (int k = 0; k < 80; ++k) {
+        robots.push_back(std::make_unique<RobotClient>(port_));
+    }
+    std::this_thread::sleep_for(500ms);
+    std::vector<int> technicians;
+    for (int k = 0; k < 10; ++k) {
+        const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+        sockaddr_un address{};
+        address.sun_family = AF_UNIX;
+        std::snprintf(address.sun_path, sizeof address.sun_path, "%s", (run_dir_ + "/binlightd.sock").c_str());
+        ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+        technicians.push_back(fd);
+    }
+    std::this_thread::sleep_for(500ms);
+    const auto before = cpu_time(daemon_->pid());
+    std::this_thread::sleep_for(2s);
+    const auto used = cpu_time(daemon_->pid()) - before;
+    EXPECT_LT(used.count(), 0.5) << "the idle daemon's CPU time over 2 s, s";
+    int served = 0;
+    int closed = 0;
+    const std::string request = R"({"v": 1, "seq": 1, "cmd": "status"})"
+                                "\n";
+    for (const int fd : technicians) {
+        [[maybe_unused]] const ssize_t sent = ::send(fd, request.data(), request.size(), MSG_NOSIGNAL);
+        pollfd p{fd, POLLIN, 0};
+        char byte = 0;
+        const ssize_t got = ::poll(&p, 1, 2000) == 1 ? ::recv(fd, &byte, 1, 0) : -1;
+        served += got == 1 ? 1 : 0;
+        closed += got == 0 ? 1 : 0;
+        ::close(fd);
+    }
+    EXPECT_GT(closed, 0);
+    EXPECT_EQ(served + closed, 10) << "every technician served or refused, none left waiting";
+    robots.clear();
+    const nlohmann::json later = diagnostic(run_dir_, "status");
+    EXPECT_TRUE(!later.is_discarded() && later.value("ok", false)) << "descriptors free again serve again";
+    EXPECT_NE(daemon_->log().find("diagnostics: refused a client (out of file descriptors"), std::string::npos);
+    EXPECT_EQ(daemon_->stop(), 0);
+}
+
 }  // namespace
 }  // namespace binlight::testing
