@@ -94,7 +94,8 @@ binlight_test(hostile_test SOURCES daemon/hostile_test.cpp support/daemon_proces
               LIBS binlight_options nlohmann_json::nlohmann_json Threads::Threads
               LABELS sim PREFIX daemon. PROPERTIES RUN_SERIAL TRUE)
 # The daemon's memory over many scan cycles (BINLIGHT_SOAK_CYCLES, 10,000 by
-# default: 2 to 2.5 hours on this shared two-core machine); `ctest -L soak`.
+# default) on the replay cell (minutes) and the simulated cell (2 to 2.5
+# hours on this shared two-core machine); `ctest -L soak`.
 binlight_test(soak_test SOURCES daemon/soak_test.cpp support/daemon_process.cpp LIBS binlight_options
               LABELS soak PREFIX daemon. PROPERTIES TIMEOUT 21600)
 foreach(target hostile_test soak_test)

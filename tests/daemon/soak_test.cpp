@@ -1,12 +1,16 @@
-// binlightd's memory and descriptors over many scan cycles on the simulated
-// cell. A cycle is what a robot does for each part: SCAN, NEXT (waiting for
-// the picks), DONE. After a warm-up the daemon's resident set (VmRSS) may
-// grow by at most 1 MiB to the end, and it holds as many descriptors.
+// binlightd's memory and descriptors over many scan cycles. A cycle is what
+// a robot does for each part: SCAN, NEXT (waiting for the picks), DONE.
+// After a warm-up the daemon's resident set (VmRSS) may grow by at most
+// 1 MiB to the end, and it holds as many descriptors.
 //
-// BINLIGHT_SOAK_CYCLES sets the number of cycles (10,000 by default; scan
-// ids wrap at 9999 on the way). The scans are real bursts through the whole
-// pipeline, made cheaper by the scene: four parts, and a 960 x 768 camera
-// (0.5 mm per pixel at the floor) instead of 1280 x 1024.
+// Two cells: the simulated cell, whose scans are rendered as they run (made
+// cheaper by the scene: four parts, a 960 x 768 camera), and the replay
+// cell playing back scans the simulated cell recorded itself (SAVE), full
+// size: there every cycle is the whole pipeline and nothing renders, so
+// 10,000 cycles take far less time.
+//
+// BINLIGHT_SOAK_CYCLES sets the number of cycles of each (10,000 by
+// default; scan ids wrap at 9999 on the way).
 
 #include <gtest/gtest.h>
 
@@ -17,9 +21,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "support/daemon_process.hpp"
@@ -76,21 +82,15 @@ bool starts_with(const std::string& text, const std::string& prefix) {
     return text.rfind(prefix, 0) == 0;
 }
 
-TEST(DaemonSoak, MemoryAndDescriptorsStayFlatOverManyScanCycles) {
-    const int cycles = soak_cycles();
-    ASSERT_GT(cycles, 0) << "BINLIGHT_SOAK_CYCLES must be a whole number from 1";
+std::string cell_config() {
+    return std::string(BINLIGHT_SOURCE_DIR) + "/firmware_config/sim-cell.toml";
+}
+
+// `cycles` robot cycles on a started daemon, with VmRSS and descriptors
+// compared from the end of the warm-up to the end.
+void soak(DaemonProcess& daemon, int port, int cycles) {
     // Long enough for every buffer to be touched and the allocator to settle.
     const int warm_up = std::max(1, std::min(100, cycles / 10));
-    const int port = free_tcp_port();
-    // DONE FAIL keeps the pile as it is (a held part leaves the bin, which
-    // would be empty after four cycles); worker_nice 0 lets the renderer
-    // keep up on a shared machine.
-    DaemonProcess daemon(
-        BINLIGHTD_PATH,
-        {"--config", std::string(BINLIGHT_SOURCE_DIR) + "/firmware_config/sim-cell.toml", "--set",
-         "link.0.port=" + std::to_string(port), "--set",
-         R"(sim.set=["pile.count=4", "camera.width=960", "camera.height=768"])", "--set", "realtime.lock_memory=false",
-         "--set", "realtime.worker_nice=0", "--set", "diagnostics.run_dir=\"" + run_directory() + "\""});
     ASSERT_TRUE(daemon.wait_for_notification("READY=1", 60s)) << daemon.log();
     RobotClient robot(port);
     ASSERT_TRUE(robot.connected());
@@ -107,6 +107,8 @@ TEST(DaemonSoak, MemoryAndDescriptorsStayFlatOverManyScanCycles) {
         const std::string next = robot.ask("NEXT 30000", 35s);
         if (starts_with(next, "PICK " + scan + " 1 ")) {
             ++picks;
+            // DONE FAIL keeps the pile as it is: a held part would leave the
+            // simulated bin, empty after a few cycles.
             ASSERT_EQ(robot.ask("DONE 1 FAIL"), "OK DONE 1") << "cycle " << n;
         } else {
             // Sensor noise may leave no pick in a scan now and then; anything
@@ -137,8 +139,68 @@ TEST(DaemonSoak, MemoryAndDescriptorsStayFlatOverManyScanCycles) {
     ASSERT_GT(warm_kib, 0);
     EXPECT_LE(end_kib - warm_kib, kMaxGrowthKiB) << "resident memory grew";
     EXPECT_EQ(end_descriptors, warm_descriptors) << "descriptors leaked";
-    EXPECT_GE(picks, cycles * 9 / 10) << "most scans of an unchanged pile of four offer a pick";
+    EXPECT_GE(picks, cycles * 9 / 10) << "most scans of an unchanged pile offer a pick";
     EXPECT_EQ(daemon.stop(), 0) << daemon.log();
+}
+
+TEST(DaemonSoak, MemoryAndDescriptorsStayFlatOverManyScanCycles) {
+    const int cycles = soak_cycles();
+    ASSERT_GT(cycles, 0) << "BINLIGHT_SOAK_CYCLES must be a whole number from 1";
+    const int port = free_tcp_port();
+    // worker_nice 0 lets the renderer keep up on a shared machine.
+    DaemonProcess daemon(
+        BINLIGHTD_PATH,
+        {"--config", cell_config(), "--set", "link.0.port=" + std::to_string(port), "--set",
+         R"(sim.set=["pile.count=4", "camera.width=960", "camera.height=768"])", "--set", "realtime.lock_memory=false",
+         "--set", "realtime.worker_nice=0", "--set", "diagnostics.run_dir=\"" + run_directory() + "\""});
+    soak(daemon, port, cycles);
+}
+
+TEST(DaemonSoak, MemoryAndDescriptorsStayFlatOverManyReplayedScans) {
+    const int cycles = soak_cycles();
+    ASSERT_GT(cycles, 0) << "BINLIGHT_SOAK_CYCLES must be a whole number from 1";
+    // Three scans of the default simulated cell, a part taken after each,
+    // recorded by the daemon itself.
+    const std::filesystem::path recordings = run_directory();
+    {
+        const std::string run_dir = run_directory();
+        const int port = free_tcp_port();
+        DaemonProcess recorder(
+            BINLIGHTD_PATH, {"--config", cell_config(), "--set", "link.0.port=" + std::to_string(port), "--set",
+                             "realtime.lock_memory=false", "--set", "diagnostics.run_dir=\"" + run_dir + "\"", "--set",
+                             "diagnostics.recordings=\"" + recordings.string() + "\""});
+        ASSERT_TRUE(recorder.wait_for_notification("READY=1", 60s)) << recorder.log();
+        RobotClient robot(port);
+        for (int scan = 1; scan <= 3; ++scan) {
+            ASSERT_EQ(robot.ask("SCAN"), "OK SCAN " + std::to_string(scan));
+            const std::string pick = robot.ask("NEXT 30000", 35s);
+            ASSERT_TRUE(starts_with(pick, "PICK ")) << pick;
+            ASSERT_EQ(robot.ask("SAVE soak"), "OK SAVE " + std::to_string(scan));
+            // The capture is whole once scan.json is there (the decoded
+            // products follow at the writer's lowest priority: not needed).
+            const Clock::time_point deadline = Clock::now() + 600s;
+            const auto saved = [&] {
+                int folders = 0;
+                for (const auto& entry : std::filesystem::directory_iterator(recordings)) {
+                    folders += std::filesystem::exists(entry.path() / "scan.json") ? 1 : 0;
+                }
+                return folders;
+            };
+            while (saved() < scan && Clock::now() < deadline) {
+                std::this_thread::sleep_for(200ms);
+            }
+            ASSERT_EQ(saved(), scan) << recorder.log();
+            ASSERT_EQ(robot.ask("DONE 1 OK"), "OK DONE 1");
+        }
+        ASSERT_EQ(recorder.stop(), 0) << recorder.log();
+    }
+    const int port = free_tcp_port();
+    DaemonProcess daemon(BINLIGHTD_PATH,
+                         {"--config", cell_config(), "--set", "link.0.port=" + std::to_string(port), "--set",
+                          "camera.driver=\"replay\"", "--set", "camera.replay=\"" + recordings.string() + "\"", "--set",
+                          "realtime.lock_memory=false", "--set", "diagnostics.run_dir=\"" + run_directory() + "\""});
+    soak(daemon, port, cycles);
+    std::filesystem::remove_all(recordings);
 }
 
 }  // namespace
