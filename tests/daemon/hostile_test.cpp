@@ -633,6 +633,11 @@ TEST_F(HostileTest, DiagnosticClientsPastTheDescriptorLimitAreClosedAtOnce) {
     if (HasFatalFailure()) {
         return;
     }
+    // Served while descriptors are there. (This also warms UBSan's vptr
+    // cache: on a miss it tests memory through a pipe, which a process out
+    // of descriptors cannot make, and reports a false type error.)
+    const nlohmann::json first = diagnostic(run_dir_, "status");
+    ASSERT_TRUE(!first.is_discarded() && first.value("ok", false));
     std::vector<std::unique_ptr<RobotClient>> robots;
     for (int k = 0; k < 80; ++k) {
         robots.push_back(std::make_unique<RobotClient>(port_));
