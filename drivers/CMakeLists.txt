@@ -24,7 +24,7 @@ add_library(binlight_drivers_mock STATIC mock/memory_link.cpp)
 target_link_libraries(binlight_drivers_mock PUBLIC binlight_hal)
 
 # TCP for the robot links.
-add_library(binlight_drivers_net STATIC net/tcp_socket.cpp)
+add_library(binlight_drivers_net STATIC net/tcp_socket.cpp net/spare_descriptor.cpp)
 target_link_libraries(binlight_drivers_net PUBLIC binlight_hal)
 
 # termios serial ports for the text robot link (and the Modbus RTU settings).

@@ -1,7 +1,6 @@
 #include "drivers/net/tcp_socket.hpp"
 
 #include <arpa/inet.h>
-#include <fcntl.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <sys/socket.h>
@@ -75,9 +74,6 @@ TcpListener::~TcpListener() {
     if (fd_ >= 0) {
         ::close(fd_);
     }
-    if (spare_fd_ >= 0) {
-        ::close(spare_fd_);
-    }
 }
 
 bool TcpListener::open(const std::string& address, int port, std::string& error) {
@@ -117,33 +113,17 @@ bool TcpListener::open(const std::string& address, int port, std::string& error)
     ::getsockname(fd_, reinterpret_cast<sockaddr*>(&bound), &bound_length);
     port_ = ntohs(family == AF_INET ? reinterpret_cast<sockaddr_in*>(&bound)->sin_port
                                     : reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port);
-    spare_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
     return true;
 }
 
 Accepted TcpListener::accept() {
     sockaddr_storage peer{};
     socklen_t length = sizeof peer;
-    if (spare_fd_ < 0) {
-        spare_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
-    }
-    const int fd = ::accept4(fd_, reinterpret_cast<sockaddr*>(&peer), &length, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    bool refused = false;
+    const int fd =
+        spare_.accept(fd_, reinterpret_cast<sockaddr*>(&peer), &length, SOCK_NONBLOCK | SOCK_CLOEXEC, refused);
     if (fd < 0) {
-        if ((errno != EMFILE && errno != ENFILE) || spare_fd_ < 0) {
-            return {};
-        }
-        // No descriptor for the client: refused on the spare one, so it is
-        // told at once and the backlog empties.
-        ::close(spare_fd_);
-        length = sizeof peer;
-        const int refused = ::accept4(fd_, reinterpret_cast<sockaddr*>(&peer), &length, SOCK_CLOEXEC);
-        spare_fd_ = -1;
-        if (refused < 0) {
-            return {};
-        }
-        ::close(refused);
-        spare_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
-        return {-1, peer_text(peer), true};
+        return refused ? Accepted{-1, peer_text(peer), true} : Accepted{};
     }
     const int one = 1;
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "drivers/net/spare_descriptor.hpp"
 #include "hal/robot_link.hpp"
 
 namespace binlight::drivers {
@@ -56,11 +57,7 @@ public:
 private:
     int fd_ = -1;
     int port_ = 0;
-    // Kept open to be given up for a moment when the process runs out of
-    // descriptors: a client that cannot be accepted otherwise stays in the
-    // backlog and keeps the listener readable, so a level-triggered loop
-    // would wake for it without end.
-    int spare_fd_ = -1;
+    SpareDescriptor spare_;
 };
 
 }  // namespace binlight::drivers

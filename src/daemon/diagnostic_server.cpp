@@ -1,6 +1,5 @@
 #include "daemon/diagnostic_server.hpp"
 
-#include <fcntl.h>
 #include <grp.h>
 #include <sys/epoll.h>
 #include <sys/socket.h>
@@ -196,7 +195,7 @@ DiagnosticServer::~DiagnosticServer() {
             close_client(k);
         }
     }
-    for (int fd : {look_fd_, control_fd_, timer_, epoll_, spare_fd_}) {
+    for (int fd : {look_fd_, control_fd_, timer_, epoll_}) {
         if (fd >= 0) {
             ::close(fd);
         }
@@ -268,7 +267,6 @@ bool DiagnosticServer::open(const std::filesystem::path& run_dir, const std::str
         error = errno_text("diagnostic server");
         return false;
     }
-    spare_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
     look_path_ = run_dir / diagnostic::kLookSocket;
     control_path_ = run_dir / diagnostic::kControlSocket;
     if (!listen_on(look_path_, 0666, -1, look_fd_, error) || !listen_on(control_path_, 0660, gid, control_fd_, error)) {
@@ -309,21 +307,12 @@ void DiagnosticServer::serve() {
 
 void DiagnosticServer::accept_on(int listener, bool control) {
     while (true) {
-        if (spare_fd_ < 0) {
-            spare_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
-        }
-        const int fd = ::accept4(listener, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
-        if (fd < 0 && (errno == EMFILE || errno == ENFILE) && spare_fd_ >= 0) {
-            ::close(spare_fd_);
-            spare_fd_ = -1;
-            const int refused = ::accept4(listener, nullptr, nullptr, SOCK_CLOEXEC);
-            if (refused >= 0) {
-                ::close(refused);
-                std::fprintf(stderr,
-                             "binlightd: diagnostics: refused a client (out of file descriptors: raise "
-                             "LimitNOFILE)\n");
-                continue;
-            }
+        bool refused = false;
+        const int fd = spare_.accept(listener, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC, refused);
+        if (refused) {
+            std::fprintf(stderr,
+                         "binlightd: diagnostics: refused a client (out of file descriptors: raise LimitNOFILE)\n");
+            continue;
         }
         if (fd < 0) {
             return;

@@ -22,6 +22,7 @@
 
 #include "cell/scan_report.hpp"
 #include "daemon/diagnostic_protocol.hpp"
+#include "drivers/net/spare_descriptor.hpp"
 
 namespace binlight::daemon {
 
@@ -167,10 +168,7 @@ private:
     int timer_ = -1;
     int look_fd_ = -1;
     int control_fd_ = -1;
-    // Held open for the moment the process is out of descriptors: closed to
-    // accept a waiting client only to close it again, so the listeners'
-    // backlogs empty rather than wake the loop for ever (as TcpListener).
-    int spare_fd_ = -1;
+    drivers::SpareDescriptor spare_;
     std::filesystem::path look_path_;
     std::filesystem::path control_path_;
     std::string group_name_;  // for the permission message

@@ -239,6 +239,16 @@ protected:
         daemon_ = std::make_unique<DaemonProcess>(BINLIGHTD_PATH, arguments(port_, run_dir_, extra));
         ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 60s)) << daemon_->log();
     }
+    // The daemon started with 64 descriptors and room for 100 robot clients.
+    void start_short_of_descriptors() {
+        rlimit saved{};
+        ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &saved), 0);
+        rlimit low = saved;
+        low.rlim_cur = 64;
+        ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+        start({"link.0.max_clients=100"});
+        ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &saved), 0);
+    }
     void TearDown() override {
         if (daemon_ && HasFailure()) {
             const std::string log = daemon_->log();
@@ -580,13 +590,7 @@ TEST_F(HostileTest, ClientsPastTheDescriptorLimitAreClosedAtOnceAndCostNoTime) {
     // ones it has no descriptor for must be refused, not left in the
     // backlog with the I/O thread spinning on a listener it cannot accept
     // from.
-    rlimit saved{};
-    ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &saved), 0);
-    rlimit low = saved;
-    low.rlim_cur = 64;
-    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
-    start({"link.0.max_clients=100"});
-    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &saved), 0);
+    start_short_of_descriptors();
     if (HasFatalFailure()) {
         return;
     }
@@ -623,13 +627,7 @@ TEST_F(HostileTest, DiagnosticClientsPastTheDescriptorLimitAreClosedAtOnce) {
     // As for the robot links: with every descriptor taken by robot clients,
     // a technician's `binlight status` must be refused at once, not left in
     // the look socket's backlog with the I/O thread waking for it for ever.
-    rlimit saved{};
-    ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &saved), 0);
-    rlimit low = saved;
-    low.rlim_cur = 64;
-    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
-    start({"link.0.max_clients=100"});
-    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &saved), 0);
+    start_short_of_descriptors();
     if (HasFatalFailure()) {
         return;
     }
