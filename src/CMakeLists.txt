@@ -19,6 +19,10 @@ add_library(binlight_fit STATIC fit/models.cpp fit/refiner.cpp fit/fitter.cpp fi
                             fit/rotational.cpp fit/profile_match.cpp fit/surface_fitter.cpp)
 target_link_libraries(binlight_fit PUBLIC binlight_options Eigen3::Eigen)
 
+# Hand-eye calibration: the ball on the robot's tool and the solver.
+add_library(binlight_calib STATIC calib/hand_eye.cpp calib/ball_finder.cpp)
+target_link_libraries(binlight_calib PUBLIC binlight_options binlight_geom binlight_cloud binlight_fit Eigen3::Eigen)
+
 add_library(binlight_light STATIC light/pattern.cpp light/code_table.cpp light/stripe_decoder.cpp
                               light/phase_decoder.cpp light/triangulator.cpp light/line_decoder.cpp
                               light/light_plane.cpp light/line_triangulator.cpp)
@@ -33,7 +37,7 @@ target_link_libraries(binlight_pick PUBLIC binlight_options binlight_geom binlig
 
 add_library(binlight_cell STATIC cell/cell_config.cpp cell/scan_report.cpp cell/scan_pipeline.cpp cell/pick_book.cpp
                           cell/sequencer.cpp cell/controller.cpp cell/scan_archive.cpp)
-target_link_libraries(binlight_cell PUBLIC binlight_hal binlight_light binlight_pick binlight_protocol PRIVATE binlight_util)
+target_link_libraries(binlight_cell PUBLIC binlight_hal binlight_light binlight_pick binlight_calib binlight_protocol PRIVATE binlight_util)
 
 add_library(binlight_capture STATIC capture/capture.cpp capture/opencv_calibration.cpp capture/ply.cpp)
 target_link_libraries(binlight_capture

@@ -52,6 +52,10 @@ binlight_test(real_data_test SOURCES real/real_data_test.cpp
               LIBS binlight_cli_commands binlight_capture opencv_core opencv_imgcodecs opencv_structured_light
                    Eigen3::Eigen
               LABELS real)
+binlight_test(calib_test SOURCES calib/hand_eye_test.cpp support/allocation_counter.cpp LIBS binlight_calib
+              LABELS unit PREFIX calib.)
+binlight_test(ball_finder_test SOURCES sim/ball_finder_test.cpp LIBS binlight_calib binlight_sim LABELS sim
+              PREFIX calib.)
 # The simulator's solids are the independent reference for the pick geometry.
 binlight_test(pick_test
               SOURCES pick/part_model_test.cpp pick/gripper_model_test.cpp pick/collision_test.cpp

@@ -138,7 +138,31 @@ SimWorld::SimWorld(SceneConfig scene) : scene_(std::move(scene)), rig_(rig_calib
     build(drop_pile(scene_));
 }
 
-SimWorld::SimWorld(SceneConfig scene, PileResult pile) : scene_(std::move(scene)), rig_(rig_calibration(scene_)) {
+std::vector<Fixture> calibration_tool(const geom::Pose& T_base_flange, const Vector3d& ball_flange,
+                                      double ball_radius_mm) {
+    constexpr double kPlateRadius = 31.5;
+    constexpr double kPlateThickness = 12.0;
+    constexpr double kStalkRadius = 6.0;
+    std::vector<Fixture> tool;
+    tool.push_back({SolidShape::cylinder(kPlateRadius, kPlateThickness),
+                    T_base_flange * translation({0.0, 0.0, 0.5 * kPlateThickness}), 0.3});
+    // The stalk from the plate's face to the ball's centre.
+    const Vector3d from(0.0, 0.0, kPlateThickness);
+    const Vector3d along = ball_flange - from;
+    if (along.norm() > ball_radius_mm) {
+        geom::Pose stalk = geom::Pose::Identity();
+        stalk.linear() = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), along).toRotationMatrix();
+        stalk.translation() = from + 0.5 * along;
+        tool.push_back({SolidShape::cylinder(kStalkRadius, along.norm()), T_base_flange * stalk, 0.3});
+    }
+    tool.push_back({SolidShape::sphere(ball_radius_mm), T_base_flange * translation(ball_flange), 0.6});
+    return tool;
+}
+
+SimWorld::SimWorld(SceneConfig scene, PileResult pile) : SimWorld(std::move(scene), std::move(pile), {}) {}
+
+SimWorld::SimWorld(SceneConfig scene, PileResult pile, std::vector<Fixture> fixtures)
+    : scene_(std::move(scene)), rig_(rig_calibration(scene_)), fixtures_(std::move(fixtures)) {
     // The surface map holds ids as 16 bits, 0 being the bin.
     std::vector<int> ids;
     for (const PlacedPart& part : pile.parts) {
@@ -153,7 +177,11 @@ SimWorld::SimWorld(SceneConfig scene, PileResult pile) : scene_(std::move(scene)
 }
 
 SimWorld SimWorld::without_part(int part_id) const {
-    return SimWorld(scene_, PileResult{take_from_pile(scene_, parts_, part_id), not_placed_});
+    return SimWorld(scene_, PileResult{take_from_pile(scene_, parts_, part_id), not_placed_}, fixtures_);
+}
+
+SimWorld SimWorld::with_fixtures(std::vector<Fixture> fixtures) const {
+    return SimWorld(scene_, PileResult{parts_, not_placed_}, std::move(fixtures));
 }
 
 void SimWorld::build(PileResult pile) {
@@ -186,6 +214,9 @@ void SimWorld::build_objects() {
         objects_.push_back(make_object(SolidShape::box(size, size, 10.0),
                                        translation({c.x(), c.y(), c.z() - bin.floor_thickness - 5.0}), 0,
                                        bin.ground_albedo, 0, 1));
+    }
+    for (const Fixture& fixture : fixtures_) {
+        objects_.push_back(make_object(fixture.shape, fixture.T_base_object, 0, fixture.albedo, 0, 1));
     }
     for (const PlacedPart& part : parts_) {
         objects_.push_back(

@@ -28,6 +28,22 @@ struct SceneObject {
     double bounding_radius = 0.0;
 };
 
+// A solid in the scene for a while that is neither a part nor the bin:
+// the robot's tool holding the calibration ball. It counts as the bin in
+// the truth's part ids (0).
+struct Fixture {
+    SolidShape shape;
+    geom::Pose T_base_object = geom::Pose::Identity();
+    double albedo = 0.6;
+};
+
+// The calibration tool at a flange pose: the flange plate (ISO 9409-1-50,
+// 63 mm across), a 12 mm stalk and the ball at `ball_flange` in the
+// flange frame. A camera looking down the tool sees the ball only where
+// it stands out sideways beyond the plate.
+std::vector<Fixture> calibration_tool(const geom::Pose& T_base_flange, const Eigen::Vector3d& ball_flange,
+                                      double ball_radius_mm);
+
 enum class PixelLight : std::uint8_t {
     nothing,  // the ray leaves the scene
     shadow,   // a surface the projector does not reach: ambient light only
@@ -62,17 +78,22 @@ public:
     // Ray-casts the scene with these parts as they lie, ids kept (unique,
     // 1..65535, else std::invalid_argument); scene.pile is not used.
     SimWorld(SceneConfig scene, PileResult pile);
+    // Both, with fixtures in the scene as well.
+    SimWorld(SceneConfig scene, PileResult pile, std::vector<Fixture> fixtures);
 
     // This world after part `part_id` is picked: the pile settled as
     // take_from_pile leaves it, ray-cast again. Throws std::invalid_argument
     // if there is no such part.
     SimWorld without_part(int part_id) const;
+    // This world with these fixtures in place of any it had, ray-cast again.
+    SimWorld with_fixtures(std::vector<Fixture> fixtures) const;
 
     const SceneConfig& scene() const { return scene_; }
     const geom::RigCalibration& rig() const { return rig_; }
     const std::vector<PlacedPart>& parts() const { return parts_; }
     int parts_not_placed() const { return not_placed_; }
     const std::vector<SceneObject>& objects() const { return objects_; }
+    const std::vector<Fixture>& fixtures() const { return fixtures_; }
     const SurfaceMap& surface() const { return surface_; }
     // Indexed like parts().
     const std::vector<PartVisibility>& visibility() const { return visibility_; }
@@ -97,6 +118,7 @@ private:
     geom::RigCalibration rig_;
     std::vector<PlacedPart> parts_;
     int not_placed_ = 0;
+    std::vector<Fixture> fixtures_;
     std::vector<SceneObject> objects_;
     SurfaceMap surface_;
     std::vector<PartVisibility> visibility_;
