@@ -76,5 +76,6 @@ target_link_libraries(binlight_daemon PUBLIC binlight_cell binlight_protocol bin
                       PRIVATE binlight_cli_commands nlohmann_json::nlohmann_json opencv_core)
 add_executable(binlightd daemon/binlightd_main.cpp)
 target_compile_definitions(binlightd PRIVATE BINLIGHT_DEFAULT_CELL_CONFIG="${BINLIGHT_DEFAULT_CELL_CONFIG}")
-target_link_libraries(binlightd PRIVATE binlight_daemon binlight_drivers_system CLI11::CLI11 PkgConfig::LIBSYSTEMD)
+target_link_libraries(binlightd PRIVATE binlight_daemon binlight_capture binlight_drivers_system CLI11::CLI11
+                      PkgConfig::LIBSYSTEMD)
 install(TARGETS binlightd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})

@@ -91,6 +91,13 @@ target_compile_definitions(replay_cell_test PRIVATE BINLIGHTD_PATH="$<TARGET_FIL
                                                     BINLIGHT_PATH="$<TARGET_FILE:binlight>"
                                                     BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(replay_cell_test binlightd binlight)
+# Hand-eye calibration through binlightd: a knocked camera put right by
+# CAL ADD / CAL SOLVE, held against the simulator's truth.
+binlight_test(calibration_cell_test SOURCES daemon/calibration_test.cpp support/daemon_process.cpp
+              LIBS binlight_sim binlight_pick binlight_capture LABELS sim PREFIX daemon.)
+target_compile_definitions(calibration_cell_test PRIVATE BINLIGHTD_PATH="$<TARGET_FILE:binlightd>"
+                                                         BINLIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(calibration_cell_test binlightd)
 # binlightd against hostile clients, with a latency bound for a well-behaved
 # one: run alone, since another test scanning on the same two cores would
 # measure that test, not the daemon.

@@ -48,7 +48,7 @@ set_tests_properties(eval_smoke PROPERTIES LABELS sim PASS_REGULAR_EXPRESSION "d
 
 # A simulated robot controller over the protocol's text dialect (the main job).
 add_executable(binlight-robot-sim robot/binlight_robot_sim.cpp)
-target_link_libraries(binlight-robot-sim PRIVATE CLI11::CLI11)
+target_link_libraries(binlight-robot-sim PRIVATE CLI11::CLI11 Eigen3::Eigen)
 install(TARGETS binlight-robot-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Robot request latency of a running binlightd while it scans back to back.

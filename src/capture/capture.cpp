@@ -382,6 +382,51 @@ geom::RigCalibration read_calibration(const fs::path& file) {
     });
 }
 
+void write_hand_eye(const fs::path& file, const HandEye& hand_eye) {
+    TomlWriter out;
+    out.comment("binlight hand-eye calibration (docs/calibration.md): the camera's pose in the robot base frame,");
+    out.comment("as CAL SOLVE found it. binlightd reads it at start-up in place of the rig's T_base_camera.");
+    out.key("format", "binlight-hand-eye");
+    out.key("version", kFormatVersion);
+    out.key("units", "mm");
+    out.key("solved", hand_eye.solved);
+    out.key("samples", hand_eye.samples);
+    out.key("rms_mm", hand_eye.rms_mm);
+    out.key("worst_mm", hand_eye.worst_mm);
+    out.key("ball_flange", TomlArray{hand_eye.ball_flange.x(), hand_eye.ball_flange.y(), hand_eye.ball_flange.z()});
+    out.key("T_base_camera", matrix_array(hand_eye.T_base_camera));
+    fs::path temporary = file;
+    temporary += ".new";
+    write_text(temporary, out.str());
+    std::error_code error;
+    fs::rename(temporary, file, error);
+    if (error) {
+        throw CaptureError(file.string() + ": cannot write (" + error.message() + ")");
+    }
+}
+
+HandEye read_hand_eye(const fs::path& file) {
+    return rethrowing([&] {
+        const toml::table document = parse_toml_file(file.string());
+        ConfigTable root = ConfigTable::root(document, file.string());
+        if (root.string("format", "") != "binlight-hand-eye") {
+            root.fail("format", "expected \"binlight-hand-eye\"");
+        }
+        root.integer("version", kFormatVersion, kFormatVersion, kFormatVersion);
+        root.string("units", "mm", {"mm"});
+        HandEye hand_eye;
+        hand_eye.solved = root.string("solved", "");
+        hand_eye.samples = static_cast<int>(root.integer("samples", 0, 0, 100000));
+        hand_eye.rms_mm = root.number("rms_mm", 0.0, 0.0, kBig);
+        hand_eye.worst_mm = root.number("worst_mm", 0.0, 0.0, kBig);
+        const std::vector<double> ball = root.numbers("ball_flange", {0.0, 0.0, 0.0}, 3, -kBig, kBig);
+        hand_eye.ball_flange = {ball[0], ball[1], ball[2]};
+        hand_eye.T_base_camera = read_matrix(root, "T_base_camera");
+        root.finish();
+        return hand_eye;
+    });
+}
+
 void write_truth(const fs::path& file, const Truth& truth) {
     nlohmann::json document;
     document["units"] = "mm";

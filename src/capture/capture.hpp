@@ -89,6 +89,21 @@ Manifest read_manifest(const std::filesystem::path& file);
 void write_calibration(const std::filesystem::path& file, const geom::RigCalibration& rig);
 geom::RigCalibration read_calibration(const std::filesystem::path& file);
 
+// The camera's pose in the robot base frame as CAL SOLVE stores it, with
+// what it was solved from (docs/calibration.md).
+struct HandEye {
+    geom::Pose T_base_camera = geom::Pose::Identity();
+    Eigen::Vector3d ball_flange = Eigen::Vector3d::Zero();  // the ball's centre on the tool, mm
+    int samples = 0;
+    double rms_mm = 0.0;
+    double worst_mm = 0.0;
+    std::string solved;  // UTC, ISO 8601
+};
+// Written beside and renamed over the file, so a reader never sees half
+// of one.
+void write_hand_eye(const std::filesystem::path& file, const HandEye& hand_eye);
+HandEye read_hand_eye(const std::filesystem::path& file);
+
 // The calibration a manifest names: binlight's TOML, or an OpenCV
 // FileStorage file (.xml, .yml) from procam-calibration (cam_int, proj_int,
 // roration, translation) or SLStudio (Kc, Kp, Rp, Tp), whose lens sizes come

@@ -120,6 +120,17 @@ void read_devices(ConfigTable& root, const fs::path& base_dir, CellConfig& confi
     if (sim.has("seed")) {
         config.sim.seed = static_cast<std::uint64_t>(sim.integer("seed", 0, 0, INT64_MAX));
     }
+    const std::vector<double> error = sim.numbers("camera_pose_error", {0, 0, 0, 0, 0, 0}, 6, -100.0, 100.0);
+    std::copy(error.begin(), error.end(), config.sim.camera_pose_error.begin());
+    for (std::size_t k = 3; k < 6; ++k) {
+        if (std::abs(error[k]) > 20.0) {
+            sim.report("camera_pose_error", "rotations are at most 20 degrees");
+            break;
+        }
+    }
+    const std::vector<double> ball = sim.numbers("ball_offset", {0.8, 78.9, 121.4}, 3, -1000.0, 1000.0);
+    config.sim.ball_offset = {ball[0], ball[1], ball[2]};
+    config.sim.robot_accuracy_mm = sim.number("robot_accuracy_mm", config.sim.robot_accuracy_mm, 0.0, 10.0);
     sim.finish();
 }
 
@@ -346,6 +357,16 @@ CellConfig parse_cell_config(std::string_view text, const std::string& file, con
     config.diagnostics.kept_scans =
         static_cast<int>(diagnostics.integer("kept_scans", config.diagnostics.kept_scans, 0, 8));
     diagnostics.finish();
+
+    ConfigTable calibration = root.table("calibration");
+    CalibrationConfig& cal = config.calibration;
+    cal.ball_radius_mm = calibration.number("ball_radius_mm", cal.ball_radius_mm, 5.0, 100.0);
+    const std::vector<double> offset = calibration.numbers("ball_offset", {0.0, 80.0, 120.0}, 3, -1000.0, 1000.0);
+    cal.ball_offset = {offset[0], offset[1], offset[2]};
+    cal.search_radius_mm = calibration.number("search_radius_mm", cal.search_radius_mm, 10.0, 500.0);
+    const std::string hand_eye = calibration.string("hand_eye", "");
+    cal.hand_eye = hand_eye.empty() ? fs::path() : base_dir / hand_eye;
+    calibration.finish();
 
     read_finder(root, base_dir, config);
     root.finish();

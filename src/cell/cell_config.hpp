@@ -8,6 +8,7 @@
 // Reading goes on past a bad key, so that one ConfigError lists them all.
 // Any key can be overridden on a command line as `section.key=value`.
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -69,6 +70,17 @@ struct SimConfig {
     // stops delivering after `stall_after_frames` frames.
     std::vector<std::uint32_t> stall_scans;
     std::uint32_t stall_after_frames = 5;
+    // What the cell believes of the camera's pose is off from the truth by
+    // this (x y z mm, then rotations about x y z in degrees, in the camera
+    // frame): a camera knocked since its calibration, for CAL tests.
+    std::array<double, 6> camera_pose_error{};
+    // Where the calibration ball really sits on the simulated tool (flange
+    // frame, mm): a little off the drawing's calibration.ball_offset.
+    Eigen::Vector3d ball_offset{0.8, 78.9, 121.4};
+    // How far the simulated robot stands its flange from the pose it
+    // reports (standard deviation per axis, mm): a calibrated six-axis
+    // robot's absolute accuracy is a few tenths of a millimetre.
+    double robot_accuracy_mm = 0.2;
 };
 
 struct CycleConfig {
@@ -129,6 +141,17 @@ struct DiagnosticsConfig {
     int kept_scans = 3;  // whole bursts kept in memory for SAVE; 0: SAVE is refused
 };
 
+// Hand-eye calibration with a ball on the robot's flange (CAL ADD, SOLVE).
+struct CalibrationConfig {
+    double ball_radius_mm = 25.0;                   // as made
+    Eigen::Vector3d ball_offset{0.0, 80.0, 120.0};  // its centre on the flange, from the tool drawing: where to look
+    double search_radius_mm = 100.0;                // how far from there the ball may be found
+    // Where CAL SOLVE stores the camera's pose and start-up reads it back.
+    // Empty: $STATE_DIRECTORY/hand-eye.toml (systemd), else
+    // <run dir>/hand-eye.toml.
+    std::filesystem::path hand_eye;
+};
+
 struct CellConfig {
     std::string file;  // where it was read from, for messages
     CameraConfig camera;
@@ -139,6 +162,7 @@ struct CellConfig {
     RealtimeConfig realtime;
     std::vector<LinkConfig> links;
     DiagnosticsConfig diagnostics;
+    CalibrationConfig calibration;
     cloud::BinGeometry bin;
     std::filesystem::path parts_dir;     // absolute, resolved against the file's folder
     std::filesystem::path grippers_dir;  // absolute

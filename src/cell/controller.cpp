@@ -1,6 +1,7 @@
 #include "cell/controller.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 
 namespace binlight::cell {
@@ -58,6 +59,32 @@ protocol::NoneReason none_reason(NoPickReason reason) {
 }
 
 }  // namespace
+
+bool flange_pose_of(const protocol::FlangePose& numbers, const PoseStyle& style, geom::Pose& pose) {
+    pick::RotationNumbers rotation;
+    if (style.format == pick::PoseFormat::quat) {
+        const double squares = numbers[3] * numbers[3] + numbers[4] * numbers[4] + numbers[5] * numbers[5];
+        if (!(squares <= 1.0 + 1e-6)) {
+            return false;
+        }
+        rotation.count = 4;
+        rotation.values = {std::sqrt(std::max(0.0, 1.0 - squares)), numbers[3], numbers[4], numbers[5]};
+        if (squares == 0.0) {
+            rotation.values[0] = 1.0;
+        }
+    } else {
+        rotation.values = {numbers[3], numbers[4], numbers[5], 0.0};
+    }
+    Eigen::Matrix3d r;
+    if (!pick::rotation_from_numbers(rotation, style.format, r)) {
+        return false;
+    }
+    const double scale = style.metres ? 1e3 : 1.0;
+    pose = geom::Pose::Identity();
+    pose.linear() = r;
+    pose.translation() = Eigen::Vector3d(numbers[0], numbers[1], numbers[2]) * scale;
+    return pose.matrix().allFinite();
+}
 
 Controller::Controller(const pick::PartLibrary& parts, ScanControl& scans, const ControllerParams& params)
     : parts_(parts), scans_(scans), params_(params) {
@@ -145,12 +172,12 @@ Controller::Answer Controller::handle(const protocol::Request& request, const Po
         return {Response::part_selected(static_cast<std::uint8_t>(part->number), part->name)};
     }
     case protocol::Command::cal_add:
+        return answer_cal_add(request, style, now);
     case protocol::Command::cal_solve:
-        // Hand-eye calibration needs the calibration-target detector, which
-        // this cell does not have yet: refused.
-        return {Response::failure(ErrorCode::state)};
+        return {answer_cal_solve()};
     case protocol::Command::cal_reset:
-        return {Response::cal(0)};  // no samples are kept (CAL ADD is refused)
+        sample_count_ = 0;
+        return {Response::cal(0)};
     case protocol::Command::save:
         // Nothing kept (no scan yet, or this one is already being saved): 409.
         if (const std::optional<std::uint16_t> scan = scans_.save(request.label.view())) {
@@ -166,6 +193,9 @@ Controller::Answer Controller::handle(const protocol::Request& request, const Po
 
 std::optional<Response> Controller::resume(const protocol::Request& request, const PoseStyle& style,
                                            bool deadline_passed) {
+    if (request.command == protocol::Command::cal_add) {
+        return resume_cal_add(deadline_passed);
+    }
     if (request.command == protocol::Command::captured) {
         if (!running() && report_ != nullptr && report_->outcome == ScanOutcome::fault) {
             return fault_of_latest();
@@ -206,6 +236,7 @@ Response Controller::answer_next(const PoseStyle& style) {
     switch (report_->outcome) {
     case ScanOutcome::none_yet:
     case ScanOutcome::aborted:
+    case ScanOutcome::ball:  // the latest scan measured the calibration ball: SCAN first
         return Response::failure(ErrorCode::state);
     case ScanOutcome::fault:
         return fault_of_latest();
@@ -225,6 +256,58 @@ Response Controller::answer_next(const PoseStyle& style) {
     return Response::pick_offer(latest_scan_, static_cast<std::uint16_t>(k + 1),
                                 static_cast<std::uint8_t>(pick.part_number), pose_of(pick, style), pick.score,
                                 static_cast<std::uint16_t>(std::max(left, 0)));
+}
+
+// The capture is asked for at once; the answer waits for its ball, parked
+// like a NEXT, so the robot holds still until it has it.
+Controller::Answer Controller::answer_cal_add(const protocol::Request& request, const PoseStyle& style,
+                                              hal::Nanoseconds now) {
+    if (running() || sample_count_ >= samples_.size()) {
+        return {Response::failure(ErrorCode::state)};
+    }
+    geom::Pose flange;
+    if (!request.flange || !flange_pose_of(*request.flange, style, flange)) {
+        return {Response::failure(ErrorCode::syntax)};
+    }
+    const std::uint16_t scan = static_cast<std::uint16_t>(latest_scan_ >= 9999 ? 1 : latest_scan_ + 1);
+    if (!scans_.start_calibration(requested_ticket_ + 1, scan, flange)) {
+        return {Response::failure(ErrorCode::hardware)};
+    }
+    ++requested_ticket_;
+    latest_scan_ = scan;
+    calibration_ticket_ = requested_ticket_;
+    calibration_flange_ = flange;
+    return {std::nullopt, now + hal::milliseconds(params_.max_wait_ms)};
+}
+
+std::optional<Response> Controller::resume_cal_add(bool deadline_passed) {
+    if (running()) {
+        return deadline_passed ? std::optional<Response>(Response::failure(ErrorCode::deadline)) : std::nullopt;
+    }
+    const bool ours = calibration_ticket_ != 0 && report_ != nullptr && report_->ticket == calibration_ticket_;
+    calibration_ticket_ = 0;  // answered once, whatever the answer
+    if (!ours || report_->outcome == ScanOutcome::aborted) {
+        return Response::failure(ErrorCode::state);
+    }
+    if (report_->outcome == ScanOutcome::fault) {
+        return fault_of_latest();
+    }
+    if (report_->outcome != ScanOutcome::ball || !report_->ball.found) {
+        return Response::failure(ErrorCode::state);  // the ball is not in view
+    }
+    calib::BallSample& sample = samples_[sample_count_++];
+    sample.T_base_flange = calibration_flange_;
+    sample.centre_camera =
+        Eigen::Vector3d(report_->ball.centre_camera[0], report_->ball.centre_camera[1], report_->ball.centre_camera[2]);
+    return Response::cal(static_cast<std::uint16_t>(sample_count_));
+}
+
+Response Controller::answer_cal_solve() {
+    const calib::HandEyeSolution solution = calib::solve_eye_to_hand({samples_.data(), sample_count_});
+    if (solution.status != calib::HandEyeStatus::solved || !scans_.store_hand_eye(solution, sample_count_)) {
+        return Response::failure(ErrorCode::state);
+    }
+    return Response::cal_solved(static_cast<std::uint16_t>(sample_count_), solution.rms_mm);
 }
 
 Response Controller::answer_done(const protocol::Request& request) {

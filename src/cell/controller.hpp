@@ -6,10 +6,12 @@
 // progresses; every transport shares this one controller, on the one
 // thread that serves all links, so no lock is needed.
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
 
+#include "calib/hand_eye.hpp"
 #include "cell/pick_book.hpp"
 #include "cell/scan_report.hpp"
 #include "hal/clock.hpp"
@@ -37,7 +39,16 @@ public:
     // Keep the latest finished scan as a recording (SAVE): its scan id, or
     // nothing when no scan is kept to save.
     virtual std::optional<std::uint16_t> save(std::string_view label) = 0;
+    // A calibration capture (CAL ADD): the ball measured with the robot's
+    // flange at T_base_flange. False when the request cannot be queued.
+    virtual bool start_calibration(std::uint32_t ticket, std::uint16_t scan, const geom::Pose& T_base_flange) = 0;
+    // CAL SOLVE: keep the camera's new pose and use it from the next scan.
+    // False when it could not be stored.
+    virtual bool store_hand_eye(const calib::HandEyeSolution& solution, std::size_t samples) = 0;
 };
+
+// The most CAL ADD samples kept; one more is ERR 409 until CAL RESET.
+inline constexpr std::size_t kMaxCalibrationSamples = 64;
 
 struct ControllerParams {
     int default_wait_ms = 0;
@@ -80,6 +91,9 @@ private:
     protocol::Response answer_next(const PoseStyle& style);
     protocol::Response answer_scan(const protocol::Request& request);
     protocol::Response answer_done(const protocol::Request& request);
+    Answer answer_cal_add(const protocol::Request& request, const PoseStyle& style, hal::Nanoseconds now);
+    std::optional<protocol::Response> resume_cal_add(bool deadline_passed);
+    protocol::Response answer_cal_solve();
     protocol::Response fault_of_latest() const;
     hal::Nanoseconds wait_of(const protocol::Request& request, hal::Nanoseconds now) const;
     const pick::PartModel* part_of(const protocol::PartRef& ref) const;
@@ -94,6 +108,17 @@ private:
     std::uint32_t progress_ticket_ = 0;
     CellState progress_state_ = CellState::idle;
     int selected_part_ = -1;  // PART: library index, -1 for every part
+    // CAL ADD: the samples so far, and the capture under way (0: none).
+    std::array<calib::BallSample, kMaxCalibrationSamples> samples_{};
+    std::size_t sample_count_ = 0;
+    std::uint32_t calibration_ticket_ = 0;
+    geom::Pose calibration_flange_ = geom::Pose::Identity();
 };
+
+// The robot's flange pose of a SCAN or CAL ADD, in the link's units and
+// pose_format. Six numbers carry no whole quaternion: a quat link sends
+// its x y z, and w = sqrt(1 - x^2 - y^2 - z^2) >= 0 (negate the quaternion
+// first if its w is negative). False for numbers that are no pose.
+bool flange_pose_of(const protocol::FlangePose& numbers, const PoseStyle& style, geom::Pose& pose);
 
 }  // namespace binlight::cell

@@ -81,6 +81,7 @@ ScanPipeline::ScanPipeline(const ScanPipelineConfig& config, const pick::PartLib
     }
     finder_ = std::make_unique<pick::PartFinder>(width(), height(), parts, config.finder);
     planner_ = std::make_unique<pick::PickPlanner>(parts, grippers, pixels, config.picks);
+    ball_finder_ = std::make_unique<calib::BallFinder>(width(), height());
 }
 
 ScanPipeline::~ScanPipeline() = default;
@@ -112,7 +113,7 @@ bool ScanPipeline::fold_pixels(std::uint32_t frame, std::span<const Pixel> pixel
     return true;
 }
 
-bool ScanPipeline::finish(int part_filter, ScanReport& report) {
+bool ScanPipeline::measure(ScanReport& report) {
     if (folded_ != frame_count()) {
         return false;
     }
@@ -136,6 +137,18 @@ bool ScanPipeline::finish(int part_filter, ScanReport& report) {
     }
     const Clock::time_point decoded = Clock::now();
     triangulator_.triangulate(projector_x_, projector_y_, method_, camera_cloud_);
+    report.valid_points = static_cast<std::uint32_t>(camera_cloud_.valid_count());
+    report.timings.decode_ms = static_cast<float>(fold_ms_) + milliseconds_between(start, decoded);
+    report.timings.triangulate_ms = milliseconds_between(decoded, Clock::now());
+    report.T_base_camera = geom::to_rows(config_.rig.T_base_camera);
+    return true;
+}
+
+bool ScanPipeline::finish(int part_filter, ScanReport& report) {
+    if (!measure(report)) {
+        return false;
+    }
+    const std::span<const std::uint16_t> white = stripes_.white();
     const Clock::time_point triangulated = Clock::now();
     finder_->find(camera_cloud_, white.empty() ? std::span<const float>() : std::span<const float>(white_),
                   config_.rig.T_base_camera, config_.bin, part_filter);
@@ -146,9 +159,6 @@ bool ScanPipeline::finish(int part_filter, ScanReport& report) {
     report.part_filter = static_cast<std::int16_t>(part_filter);
     report.detections = static_cast<std::uint16_t>(finder_->detections().size());
     report.unknown_objects = static_cast<std::uint16_t>(finder_->unknown_objects());
-    report.valid_points = static_cast<std::uint32_t>(camera_cloud_.valid_count());
-    report.timings.decode_ms = static_cast<float>(fold_ms_) + milliseconds_between(start, decoded);
-    report.timings.triangulate_ms = milliseconds_between(decoded, triangulated);
     report.timings.find_ms = milliseconds_between(triangulated, found);
     report.timings.plan_ms = milliseconds_between(found, planned);
 
@@ -171,6 +181,31 @@ bool ScanPipeline::finish(int part_filter, ScanReport& report) {
         report.outcome = ScanOutcome::no_pick;
         report.no_pick_reason = no_pick_reason(planner_->rejected());
     }
+    return true;
+}
+
+bool ScanPipeline::finish_calibration(const geom::Pose& T_base_flange, ScanReport& report) {
+    if (!measure(report)) {
+        return false;
+    }
+    const Clock::time_point triangulated = Clock::now();
+    calib::BallSearch search;
+    search.predicted_centre = config_.rig.T_base_camera.inverse() * (T_base_flange * config_.ball.flange_offset);
+    search.search_radius_mm = config_.ball.search_radius_mm;
+    search.radius_mm = config_.ball.radius_mm;
+    search.focal_px = config_.rig.camera.fx;
+    const calib::BallMeasurement ball = ball_finder_->find(camera_cloud_, search, {});
+    report.timings.find_ms = milliseconds_between(triangulated, Clock::now());
+    report.outcome = ScanOutcome::ball;
+    report.pick_count = 0;
+    report.ball.found = ball.found;
+    for (int i = 0; i < 3; ++i) {
+        report.ball.centre_camera[static_cast<std::size_t>(i)] = ball.centre(i);
+    }
+    report.ball.fitted_radius_mm = static_cast<float>(ball.fitted_radius_mm);
+    report.ball.rms_mm = static_cast<float>(ball.rms_mm);
+    report.ball.coverage = static_cast<float>(ball.coverage);
+    report.ball.points = static_cast<std::uint32_t>(ball.points);
     return true;
 }
 

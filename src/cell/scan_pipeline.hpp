@@ -12,6 +12,7 @@
 #include <span>
 #include <vector>
 
+#include "calib/ball_finder.hpp"
 #include "cell/scan_report.hpp"
 #include "cloud/bin_model.hpp"
 #include "cloud/organised_cloud.hpp"
@@ -25,6 +26,13 @@
 
 namespace binlight::cell {
 
+// The calibration ball on the robot's tool (CAL ADD).
+struct CalibrationBall {
+    double radius_mm = 25.0;
+    Eigen::Vector3d flange_offset{0.0, 80.0, 120.0};  // the drawing's: where to look
+    double search_radius_mm = 100.0;
+};
+
 struct ScanPipelineConfig {
     geom::RigCalibration rig;
     light::PatternSetSpec patterns;
@@ -32,6 +40,7 @@ struct ScanPipelineConfig {
     cloud::BinGeometry bin;
     pick::PartFinderParams finder;
     pick::PickParams picks;
+    CalibrationBall ball;
 };
 
 class ScanPipeline {
@@ -59,6 +68,15 @@ public:
     // `report` (its scan id and cycle timing are the caller's). False when
     // frames are missing. `part_filter`: a library index, -1 for all.
     [[nodiscard]] bool finish(int part_filter, ScanReport& report);
+    // After the last frame of a calibration capture, with the robot's
+    // flange at T_base_flange: the cloud and the ball into `report`
+    // (outcome ball), looked for where the current calibration puts it.
+    [[nodiscard]] bool finish_calibration(const geom::Pose& T_base_flange, ScanReport& report);
+
+    // The camera's pose in the robot base frame, for the scans begun after
+    // (CAL SOLVE).
+    void set_base_camera(const geom::Pose& T_base_camera) { config_.rig.T_base_camera = T_base_camera; }
+    const geom::Pose& base_camera() const { return config_.rig.T_base_camera; }
 
     // The latest scan's products, for the diagnostic socket and tests.
     const cloud::OrganisedCloud& camera_cloud() const { return camera_cloud_; }
@@ -69,6 +87,9 @@ public:
 private:
     template <typename Pixel>
     bool fold_pixels(std::uint32_t frame, std::span<const Pixel> pixels);
+    // Decoding and triangulation after the last frame, and their share of
+    // the report; false when frames are missing or do not decode.
+    bool measure(ScanReport& report);
 
     ScanPipelineConfig config_;
     const pick::PartLibrary& parts_;
@@ -85,6 +106,7 @@ private:
     cloud::OrganisedCloud camera_cloud_;
     std::unique_ptr<pick::PartFinder> finder_;
     std::unique_ptr<pick::PickPlanner> planner_;
+    std::unique_ptr<calib::BallFinder> ball_finder_;
     std::uint32_t folded_ = 0;
     double fold_ms_ = 0.0;
 };

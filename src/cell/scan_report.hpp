@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 
+#include "geom/pose.hpp"
+
 namespace binlight::cell {
 
 // The numbers are the protocol's (protocol::CellState, Modbus register 12).
@@ -19,6 +21,7 @@ enum class ScanOutcome : std::uint8_t {
     no_pick,   // parts seen, none pickable: see NoPickReason
     fault,     // abandoned: see fault_code
     aborted,
+    ball,  // a calibration capture (CAL ADD): see ScanReport::ball
 };
 
 // Why parts were seen but nothing is pickable (NONE <scan> <reason>).
@@ -46,6 +49,16 @@ struct ScanTimings {
     float cycle_ms = 0.0f;  // SCAN to picks published
 };
 
+// The calibration ball as a calibration capture measured it.
+struct BallReport {
+    bool found = false;
+    std::array<double, 3> centre_camera{};  // mm
+    float fitted_radius_mm = 0.0f;          // the free fit, a check
+    float rms_mm = 0.0f;
+    float coverage = 0.0f;  // of the ball's image
+    std::uint32_t points = 0;
+};
+
 struct ScanReport {
     std::uint32_t ticket = 0;  // the cell's own count of scans, never wraps
     std::uint32_t scan = 0;    // 1..9999, 0 before the first
@@ -63,6 +76,10 @@ struct ScanReport {
     ScanTimings timings;
     std::uint16_t pick_count = 0;
     std::array<PublishedPick, kMaxPublishedPicks> picks{};
+    BallReport ball;  // outcome ball
+    // The camera's pose in the robot base frame the scan was measured with
+    // (it changes with CAL SOLVE).
+    geom::Matrix4Rows T_base_camera{};
 };
 
 }  // namespace binlight::cell

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -25,6 +26,7 @@
 #include <systemd/sd-daemon.h>
 #include <CLI/CLI.hpp>
 
+#include "capture/capture.hpp"
 #include "cell/cell_config.hpp"
 #include "cell/controller.hpp"
 #include "cell/scan_archive.hpp"
@@ -45,11 +47,21 @@ namespace {
 
 using namespace binlight;
 
+std::string utc_now() {
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char text[32];
+    std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+    return text;
+}
+
 // The controller's requests, passed to the runtime.
 class RuntimeControl final : public cell::ScanControl {
 public:
-    RuntimeControl(daemon::CellRuntime& runtime, daemon::CellDevices& devices, daemon::ScanRecorder& recorder)
-        : runtime_(runtime), devices_(devices), recorder_(recorder) {}
+    RuntimeControl(daemon::CellRuntime& runtime, daemon::CellDevices& devices, daemon::ScanRecorder& recorder,
+                   std::filesystem::path hand_eye_file)
+        : runtime_(runtime), devices_(devices), recorder_(recorder), hand_eye_file_(std::move(hand_eye_file)) {}
     bool start_scan(std::uint32_t ticket, std::uint16_t scan, int part) override {
         return runtime_.request_scan({ticket, scan, static_cast<std::int16_t>(part)});
     }
@@ -65,12 +77,57 @@ public:
         const std::optional<daemon::ScanRecorder::Saved> saved = recorder_.request_save(label);
         return saved ? std::optional<std::uint16_t>(saved->scan) : std::nullopt;
     }
+    bool start_calibration(std::uint32_t ticket, std::uint16_t scan, const geom::Pose& T_base_flange) override {
+        return runtime_.request_scan(
+            {.ticket = ticket, .scan = scan, .calibration = true, .T_base_flange = geom::to_rows(T_base_flange)});
+    }
+    // On the I/O thread: a file of a few hundred bytes, once per CAL SOLVE.
+    bool store_hand_eye(const calib::HandEyeSolution& solution, std::size_t samples) override {
+        capture::HandEye record{.T_base_camera = solution.T_base_camera,
+                                .ball_flange = solution.ball_flange,
+                                .samples = static_cast<int>(samples),
+                                .rms_mm = solution.rms_mm,
+                                .worst_mm = solution.worst_mm,
+                                .solved = utc_now()};
+        try {
+            std::filesystem::create_directories(hand_eye_file_.parent_path());
+            capture::write_hand_eye(hand_eye_file_, record);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "binlightd: CAL SOLVE: %s\n", e.what());
+            return false;
+        }
+        if (!runtime_.set_base_camera(solution.T_base_camera)) {
+            std::fprintf(stderr, "binlightd: CAL SOLVE: stored, but the pipeline has not taken the last ones yet\n");
+            return false;
+        }
+        const Eigen::Vector3d t = solution.T_base_camera.translation();
+        std::fprintf(stderr,
+                     "binlightd: CAL SOLVE: %zu samples, rms %.3f mm, worst %.3f mm (sample %zu); camera at %.2f %.2f "
+                     "%.2f mm; ball on the flange at %.2f %.2f %.2f mm; stored in %s\n",
+                     samples, solution.rms_mm, solution.worst_mm, solution.worst_sample + 1, t.x(), t.y(), t.z(),
+                     solution.ball_flange.x(), solution.ball_flange.y(), solution.ball_flange.z(),
+                     hand_eye_file_.string().c_str());
+        return true;
+    }
 
 private:
     daemon::CellRuntime& runtime_;
     daemon::CellDevices& devices_;
     daemon::ScanRecorder& recorder_;
+    std::filesystem::path hand_eye_file_;
 };
+
+// Where CAL SOLVE stores the camera's pose: the configured file, else
+// systemd's state directory, else beside the diagnostic sockets.
+std::filesystem::path hand_eye_file(const cell::CellConfig& config) {
+    if (!config.calibration.hand_eye.empty()) {
+        return config.calibration.hand_eye;
+    }
+    if (const char* state = std::getenv("STATE_DIRECTORY"); state != nullptr && *state != '\0') {
+        return std::filesystem::path(std::string(state, std::strcspn(state, ":"))) / "hand-eye.toml";
+    }
+    return daemon::diagnostic::run_directory(config.diagnostics.run_dir) / "hand-eye.toml";
+}
 
 // Where SAVE writes: the configured folder, else systemd's state
 // directory, else beside the diagnostic sockets.
@@ -110,6 +167,17 @@ int run(const std::string& config_file, const std::vector<std::string>& override
 
     cell::ScanPipelineConfig pipeline_config;
     pipeline_config.rig = devices.rig();
+    // A hand-eye calibration stored by CAL SOLVE overrides the rig's pose.
+    const std::filesystem::path hand_eye = hand_eye_file(config);
+    if (std::filesystem::exists(hand_eye)) {
+        const capture::HandEye stored = capture::read_hand_eye(hand_eye);
+        pipeline_config.rig.T_base_camera = stored.T_base_camera;
+        std::fprintf(stderr, "binlightd: camera pose from %s (CAL SOLVE %s: %d samples, rms %.3f mm)\n",
+                     hand_eye.string().c_str(), stored.solved.c_str(), stored.samples, stored.rms_mm);
+    }
+    pipeline_config.ball = {.radius_mm = config.calibration.ball_radius_mm,
+                            .flange_offset = config.calibration.ball_offset,
+                            .search_radius_mm = config.calibration.search_radius_mm};
     pipeline_config.patterns = config.patterns;
     pipeline_config.bit_depth = devices.bit_depth();
     pipeline_config.bin = config.bin;
@@ -129,7 +197,10 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     runtime_params.fifo_priority = devices.acquisition_computes() ? 0 : std::max(0, config.realtime.fifo_priority - 1);
     runtime_params.worker_nice = config.realtime.worker_nice;
     runtime_params.cpus = config.realtime.cpus;
-    runtime_params.before_burst = [&devices](std::uint32_t ticket) { devices.before_burst(ticket); };
+    runtime_params.before_burst = [&devices](const daemon::ScanRequest& request) {
+        const geom::Pose flange = geom::pose_of_rows(request.T_base_flange);
+        devices.before_burst(request.ticket, request.calibration ? &flange : nullptr);
+    };
     cell::ScanArchive archive(config.diagnostics.kept_scans, devices.camera().frame_bytes(), pipeline.frame_count());
     runtime_params.archive = &archive;
     // `binlight replay`: recordings in place of the camera, for the next scans.
@@ -145,13 +216,13 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     daemon::RecorderSetup recorder_setup;
     recorder_setup.dir = recordings_directory(config);
     recorder_setup.config = config.file;
-    recorder_setup.rig = devices.rig();
+    recorder_setup.rig = pipeline_config.rig;
     recorder_setup.patterns = config.patterns;
     recorder_setup.sequence = pipeline.sequence();
     recorder_setup.bit_depth = devices.bit_depth();
     daemon::ScanRecorder recorder(archive, recorder_setup, parts);
 
-    RuntimeControl control(runtime, devices, recorder);
+    RuntimeControl control(runtime, devices, recorder, hand_eye);
     cell::ControllerParams controller_params;
     controller_params.default_wait_ms = config.cycle.default_wait_ms;
     controller_params.max_wait_ms = config.cycle.max_wait_ms;

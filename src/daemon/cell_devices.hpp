@@ -37,8 +37,10 @@ public:
     // On the I/O thread: the robot reports a pick done (DONE OK). A real
     // cell's robot takes the part away itself; simulated truth judges it.
     virtual void picked(const cell::PublishedPick& pick) = 0;
-    // On the acquisition thread before each burst.
-    virtual void before_burst(std::uint32_t ticket) = 0;
+    // On the acquisition thread before each burst; `ball_flange` is the
+    // robot's flange pose for a calibration capture (the robot holds the
+    // calibration ball in view), else null.
+    virtual void before_burst(std::uint32_t ticket, const geom::Pose* ball_flange) = 0;
     // At shutdown: what the devices saw of the picks.
     virtual void print_summary(std::FILE* out) const = 0;
 };

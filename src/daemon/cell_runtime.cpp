@@ -191,6 +191,10 @@ void CellRuntime::serve_line_requests() {
     }
 }
 
+bool CellRuntime::set_base_camera(const geom::Pose& T_base_camera) {
+    return base_camera_updates_.push(geom::to_rows(T_base_camera));
+}
+
 void CellRuntime::abort_through(std::uint32_t ticket) {
     std::uint32_t current = abort_through_.load(std::memory_order_relaxed);
     while (current < ticket && !abort_through_.compare_exchange_weak(current, ticket, std::memory_order_acq_rel)) {
@@ -260,6 +264,7 @@ void CellRuntime::acquisition_loop() {
         burst.ticket = request.ticket;
         burst.scan = request.scan;
         burst.part = request.part;
+        burst.calibration = request.calibration;
         if (abort_through_.load(std::memory_order_acquire) >= request.ticket) {
             burst.kind = MessageKind::end;
             burst.result = cell::BurstResult::aborted;
@@ -269,7 +274,12 @@ void CellRuntime::acquisition_loop() {
         }
         set_progress(request.ticket, cell::CellState::acquiring);
         if (params_.before_burst) {
-            params_.before_burst(request.ticket);
+            params_.before_burst(request);
+        }
+        // At most one calibration capture is asked for at a time (the
+        // controller refuses CAL ADD while a scan runs): the ring never fills.
+        if (request.calibration && !flanges_.push(request.T_base_flange)) {
+            burst.calibration = false;
         }
         burst.requested = clock_.now();  // the cycle starts with the burst
         (void)frames_.push(burst);
@@ -303,14 +313,22 @@ void CellRuntime::processing_loop() {
 
 void CellRuntime::handle(const FrameMessage& message) {
     switch (message.kind) {
-    case MessageKind::begin:
+    case MessageKind::begin: {
         current_ = message;
         current_ok_ = true;
+        if (message.calibration) {
+            current_ok_ = flanges_.pop(current_flange_);
+        }
+        geom::Matrix4Rows T_base_camera;
+        while (base_camera_updates_.pop(T_base_camera)) {
+            pipeline_.set_base_camera(geom::pose_of_rows(T_base_camera));
+        }
         pipeline_.begin();
         if (params_.archive != nullptr) {
             (void)params_.archive->begin();  // a scan that finds no room is not kept
         }
         return;
+    }
     case MessageKind::frame: {
         if (current_ok_ && message.ticket == current_.ticket) {
             const std::byte* data = pool_.data() + static_cast<std::size_t>(message.slot) * slot_bytes_;
@@ -339,6 +357,7 @@ void CellRuntime::handle(const FrameMessage& message) {
     report.ticket = message.ticket;
     report.scan = message.scan;
     report.replayed = message.replayed;
+    report.T_base_camera = geom::to_rows(pipeline_.base_camera());
     cell::CellState state = cell::CellState::ready;
     const bool aborted = [&] {
         return message.result == cell::BurstResult::aborted ||
@@ -348,7 +367,8 @@ void CellRuntime::handle(const FrameMessage& message) {
         report.outcome = cell::ScanOutcome::aborted;
         state = cell::CellState::idle;
     } else if (message.result != cell::BurstResult::complete || !current_ok_ || message.ticket != current_.ticket ||
-               !pipeline_.finish(message.part, report)) {
+               !(message.calibration ? pipeline_.finish_calibration(geom::pose_of_rows(current_flange_), report)
+                                     : pipeline_.finish(message.part, report))) {
         report.outcome = cell::ScanOutcome::fault;
         report.fault_code = 503;
         report.fault_detail = static_cast<std::uint8_t>(message.result);

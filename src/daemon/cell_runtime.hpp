@@ -23,6 +23,7 @@
 #include "cell/sequencer.hpp"
 #include "cell/spsc_ring.hpp"
 #include "cell/triple_buffer.hpp"
+#include "geom/pose.hpp"
 #include "hal/camera.hpp"
 #include "hal/clock.hpp"
 #include "hal/projector.hpp"
@@ -33,6 +34,10 @@ struct ScanRequest {
     std::uint32_t ticket = 0;  // increases by one per SCAN, never wraps in practice
     std::uint32_t scan = 0;    // the protocol's id, 1..9999
     std::int16_t part = -1;    // library index, -1: every part
+    // A calibration capture (CAL ADD): the ball is measured instead of
+    // parts looked for, with the robot's flange at T_base_flange.
+    bool calibration = false;
+    geom::Matrix4Rows T_base_flange{};
 };
 
 // The newest scan the cell has worked on and where it stands, in one word.
@@ -52,8 +57,9 @@ struct RuntimeParams {
     int worker_nice = 10;
     std::vector<int> cpus;
     // Called on the acquisition thread before each burst (the simulated
-    // cell applies the robot's picks to its world there).
-    std::function<void(std::uint32_t ticket)> before_burst;
+    // cell applies the robot's picks to its world there, and puts the
+    // calibration tool in for a calibration capture).
+    std::function<void(const ScanRequest& request)> before_burst;
     // Where the processing worker keeps the frames of each scan for a
     // later SAVE; null: none are kept.
     cell::ScanArchive* archive = nullptr;
@@ -92,6 +98,10 @@ public:
     bool request_scan(const ScanRequest& request);
     // Stops every scan asked for up to `ticket`.
     void abort_through(std::uint32_t ticket);
+    // The camera's pose in the robot base frame for the scans that begin
+    // after (CAL SOLVE). False when updates are queued faster than scans
+    // begin.
+    bool set_base_camera(const geom::Pose& T_base_camera);
     // The I/O thread's side of `binlight io`: the request's number (its
     // result shows in line_result() once served), or 0 when the queue is full.
     std::uint32_t request_line(LineAction action);
@@ -116,6 +126,7 @@ private:
         std::uint32_t ticket = 0;
         std::uint32_t scan = 0;
         std::int16_t part = -1;
+        bool calibration = false;
         std::int16_t slot = -1;
         std::uint32_t index = 0;
         cell::BurstResult result = cell::BurstResult::complete;
@@ -148,6 +159,7 @@ private:
     std::vector<std::byte> pool_;
 
     cell::SpscRing<ScanRequest, 16> requests_;
+    cell::SpscRing<geom::Matrix4Rows, 4> base_camera_updates_;  // I/O thread to processing
     struct LineRequest {
         std::uint32_t number = 0;
         LineAction action = LineAction::read_ready;
@@ -168,8 +180,11 @@ private:
     int processing_bell_ = -1;   // eventfd: frames
     int event_fd_ = -1;          // eventfd: to the I/O thread
 
-    // The processing worker's scan in progress.
+    // The processing worker's scan in progress, and its flange pose when
+    // it is a calibration capture.
     FrameMessage current_{};
+    geom::Matrix4Rows current_flange_{};
+    cell::SpscRing<geom::Matrix4Rows, 16> flanges_;  // acquisition to processing, one per calibration capture
     bool current_ok_ = false;
     std::thread acquisition_;
     std::thread processing_;

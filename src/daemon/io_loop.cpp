@@ -465,6 +465,15 @@ void IoLoop::on_runtime_event() {
                          refused(pick::RejectReason::collision_bin), refused(pick::RejectReason::collision_part),
                          refused(pick::RejectReason::collision_cloud));
         }
+        if (report.outcome == cell::ScanOutcome::ball) {
+            const cell::BallReport& ball = report.ball;
+            std::fprintf(stderr,
+                         "binlightd: scan %u: calibration ball %s at %.2f %.2f %.2f mm in the camera frame: free-fit "
+                         "radius %.2f mm, %u points over %.0f%% of its image, rms %.3f mm\n",
+                         report.scan, ball.found ? "found" : "NOT found", ball.centre_camera[0], ball.centre_camera[1],
+                         ball.centre_camera[2], static_cast<double>(ball.fitted_radius_mm), ball.points,
+                         100.0 * static_cast<double>(ball.coverage), static_cast<double>(ball.rms_mm));
+        }
         if (report.outcome == cell::ScanOutcome::fault) {
             std::fprintf(stderr, "binlightd: scan %u: ERR %u (%s)\n", report.scan, report.fault_code,
                          report.fault_code == 504

@@ -134,7 +134,7 @@ void RealCell::picked(const cell::PublishedPick&) {
     picks_.fetch_add(1, std::memory_order_relaxed);
 }
 
-void RealCell::before_burst(std::uint32_t) {
+void RealCell::before_burst(std::uint32_t, const geom::Pose*) {
     bursts_.fetch_add(1, std::memory_order_relaxed);
 }
 

@@ -36,7 +36,7 @@ public:
     hal::TriggerLines& lines() override;
     bool acquisition_computes() const override { return false; }
     void picked(const cell::PublishedPick& pick) override;
-    void before_burst(std::uint32_t ticket) override;
+    void before_burst(std::uint32_t ticket, const geom::Pose* ball_flange) override;
     void print_summary(std::FILE* out) const override;
 
 private:

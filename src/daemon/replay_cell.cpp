@@ -88,7 +88,7 @@ void ReplayCell::picked(const cell::PublishedPick& pick) {
     }
 }
 
-void ReplayCell::before_burst(std::uint32_t) {
+void ReplayCell::before_burst(std::uint32_t, const geom::Pose*) {
     // The picks come from the scan of the capture played last. As on the
     // simulated cell, a part the gripper held is gone for the picks after
     // it; the next scan replays its capture afresh.

@@ -33,7 +33,7 @@ public:
     bool acquisition_computes() const override { return false; }
     void picked(const cell::PublishedPick& pick) override;
     // The picks of the scan just played are judged on its capture's truth.
-    void before_burst(std::uint32_t ticket) override;
+    void before_burst(std::uint32_t ticket, const geom::Pose* ball_flange) override;
     void print_summary(std::FILE* out) const override;
 
     std::size_t capture_count() const { return captures_.size(); }

@@ -38,10 +38,12 @@ std::string misfit(const std::vector<replay::ReplayCapture>& captures, const Rep
     if (m.calibration.empty()) {
         return "it has no calibration to compare with this cell's";
     }
+    // The camera's pose in the base frame is not compared: CAL SOLVE may
+    // have put it right since the recording, and the frames are replayed
+    // through the pose in force now.
     const geom::RigCalibration rig = capture::load_calibration(first.manifest_file, m);
     if (!same_lens(rig.camera, fit.rig.camera) || !same_lens(rig.projector, fit.rig.projector) ||
-        !same_pose(rig.T_camera_projector, fit.rig.T_camera_projector) ||
-        !same_pose(rig.T_base_camera, fit.rig.T_base_camera)) {
+        !same_pose(rig.T_camera_projector, fit.rig.T_camera_projector)) {
         return "it was calibrated differently from this cell (start binlightd with camera.driver = \"replay\" "
                "to play it with its own calibration)";
     }

@@ -40,6 +40,8 @@ const char* outcome_name(cell::ScanOutcome outcome) {
         return "fault";
     case cell::ScanOutcome::aborted:
         return "aborted";
+    case cell::ScanOutcome::ball:
+        return "ball";
     }
     return "?";
 }
@@ -64,20 +66,29 @@ nlohmann::json scan_json(const cell::ScanReport& r, const pick::PartLibrary& par
                          {"score", p.score}});
     }
     const cell::ScanTimings& t = r.timings;
-    return {{"scan", r.scan},
-            {"outcome", outcome_name(r.outcome)},
-            {"detections", r.detections},
-            {"unknown_objects", r.unknown_objects},
-            {"valid_points", r.valid_points},
-            {"picks", picks},
-            {"timing_ms",
-             {{"capture", t.capture_ms},
-              {"finish", t.finish_ms},
-              {"decode", t.decode_ms},
-              {"triangulate", t.triangulate_ms},
-              {"find", t.find_ms},
-              {"plan", t.plan_ms},
-              {"cycle", t.cycle_ms}}}};
+    nlohmann::json document = {{"scan", r.scan},
+                               {"outcome", outcome_name(r.outcome)},
+                               {"detections", r.detections},
+                               {"unknown_objects", r.unknown_objects},
+                               {"valid_points", r.valid_points},
+                               {"picks", picks},
+                               {"timing_ms",
+                                {{"capture", t.capture_ms},
+                                 {"finish", t.finish_ms},
+                                 {"decode", t.decode_ms},
+                                 {"triangulate", t.triangulate_ms},
+                                 {"find", t.find_ms},
+                                 {"plan", t.plan_ms},
+                                 {"cycle", t.cycle_ms}}}};
+    if (r.outcome == cell::ScanOutcome::ball) {
+        document["ball"] = {{"found", r.ball.found},
+                            {"centre_camera", r.ball.centre_camera},
+                            {"fitted_radius_mm", r.ball.fitted_radius_mm},
+                            {"rms_mm", r.ball.rms_mm},
+                            {"coverage", r.ball.coverage},
+                            {"points", r.ball.points}};
+    }
+    return document;
 }
 
 }  // namespace
@@ -207,7 +218,10 @@ void ScanRecorder::write(const Job& job, bool products) {
                                        .timestamp_ns = scan.frames[k].timestamp});
         }
         capture::write_manifest(folder / "manifest.toml", manifest);
-        capture::write_calibration(folder / "calibration.toml", setup_.rig);
+        // The camera's pose as this scan was measured (CAL SOLVE changes it).
+        geom::RigCalibration rig = setup_.rig;
+        rig.T_base_camera = geom::pose_of_rows(scan.report.T_base_camera);
+        capture::write_calibration(folder / "calibration.toml", rig);
         std::ofstream(folder / "scan.json") << scan_json(scan.report, parts_).dump(2) << '\n';
         if (!products) {
             written_.fetch_add(1, std::memory_order_release);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "drivers/sim/random.hpp"
 #include "drivers/sim/scene.hpp"
 #include "util/config_reader.hpp"
 
@@ -43,6 +44,21 @@ SimCell::SimCell(const cell::CellConfig& config, const pick::PartLibrary& parts,
     parts_left_ = world_->parts().size();
     stall_scans_ = config.sim.stall_scans;
     stall_after_frames_ = config.sim.stall_after_frames;
+    ball_offset_ = config.sim.ball_offset;
+    ball_radius_mm_ = config.calibration.ball_radius_mm;
+    robot_accuracy_mm_ = config.sim.robot_accuracy_mm;
+    seed_ = world_->scene().seed;
+
+    believed_rig_ = rig;
+    const std::array<double, 6>& e = config.sim.camera_pose_error;
+    geom::Pose error = geom::Pose::Identity();
+    const double deg = 3.14159265358979323846 / 180.0;
+    error.linear() = (Eigen::AngleAxisd(e[5] * deg, Eigen::Vector3d::UnitZ()) *
+                      Eigen::AngleAxisd(e[4] * deg, Eigen::Vector3d::UnitY()) *
+                      Eigen::AngleAxisd(e[3] * deg, Eigen::Vector3d::UnitX()))
+                         .toRotationMatrix();
+    error.translation() = Eigen::Vector3d(e[0], e[1], e[2]);
+    believed_rig_.T_base_camera = rig.T_base_camera * error;
 }
 
 void SimCell::picked(const cell::PublishedPick& pick) {
@@ -51,7 +67,12 @@ void SimCell::picked(const cell::PublishedPick& pick) {
     }
 }
 
-void SimCell::before_burst(std::uint32_t ticket) {
+void SimCell::before_burst(std::uint32_t ticket, const geom::Pose* ball_flange) {
+    // The tool leaves before the robot picks again.
+    if (without_tool_) {
+        *world_ = std::move(*without_tool_);
+        without_tool_.reset();
+    }
     cell::PublishedPick pick;
     while (picks_.pop(pick)) {
         // Whatever the gripper holds leaves the bin, the right part or not.
@@ -59,6 +80,16 @@ void SimCell::before_burst(std::uint32_t ticket) {
             *world_ = world_->without_part(*taken);
             parts_left_.store(world_->parts().size(), std::memory_order_relaxed);
         }
+    }
+    if (ball_flange != nullptr) {
+        // The flange stands where the robot says, within its accuracy.
+        geom::Pose flange = *ball_flange;
+        sim::Random random(sim::Random::mix(seed_, ticket));
+        for (int i = 0; i < 3; ++i) {
+            flange.translation()(i) += robot_accuracy_mm_ * random.normal();
+        }
+        without_tool_ = *world_;
+        *world_ = world_->with_fixtures(sim::calibration_tool(flange, ball_offset_, ball_radius_mm_));
     }
     if (std::find(stall_scans_.begin(), stall_scans_.end(), ticket) != stall_scans_.end()) {
         stalling_->stall_next_burst_after(stall_after_frames_);

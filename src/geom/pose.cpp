@@ -15,6 +15,16 @@ Matrix4Rows to_rows(const Pose& pose) {
     return rows;
 }
 
+Pose pose_of_rows(const Matrix4Rows& rows) {
+    Pose pose;
+    for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c) {
+            pose.matrix()(r, c) = rows[r][c];
+        }
+    }
+    return pose;
+}
+
 bool from_rows(const Matrix4Rows& rows, Pose& pose) {
     Eigen::Matrix4d m;
     for (int r = 0; r < 4; ++r) {

@@ -15,6 +15,9 @@ Matrix4Rows to_rows(const Pose& pose);
 // Rejects (returns false) a matrix whose rotation part is not orthonormal to
 // 1e-6 or whose last row is not (0 0 0 1).
 bool from_rows(const Matrix4Rows& rows, Pose& pose);
+// The rows as they are, unchecked: for rows to_rows made (a pose passed
+// between threads as plain numbers).
+Pose pose_of_rows(const Matrix4Rows& rows);
 
 // A frame at `eye` whose +z axis looks at `target`, with +x as close to
 // `right_hint` as possible: the usual optical frame (x right, y down, z ahead).

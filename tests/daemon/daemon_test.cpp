@@ -56,13 +56,6 @@ std::vector<std::string> arguments(int port, const std::vector<std::string>& ext
     return args;
 }
 
-// How long a robot waits for a scan: sanitized builds scan several times
-// slower.
-#if defined(BINLIGHT_SANITIZED)
-constexpr auto kScanWait = 240s;
-#else
-constexpr auto kScanWait = 30s;
-#endif
 // Five frames rendered, then the frame timeout: seconds at most, several
 // times that under a sanitizer.
 #if defined(BINLIGHT_SANITIZED)
@@ -70,7 +63,6 @@ constexpr auto kStallBound = 60s;
 #else
 constexpr auto kStallBound = 5s;
 #endif
-const std::string kWaitMs = std::to_string(std::chrono::milliseconds(kScanWait).count());
 
 // The words of a response line.
 std::vector<std::string> words(const std::string& line) {

@@ -71,15 +71,12 @@ std::vector<std::string> arguments(int port, const std::string& run_dir, const s
 #if defined(BINLIGHT_SANITIZED)
 // Sanitized builds scan several times slower, and every request, the
 // daemon's and the clients', costs several times more.
-constexpr auto kScanWait = 240s;
 constexpr auto kLatencyBound = 20ms;
 constexpr auto kAnswerWait = 30s;
 #else
-constexpr auto kScanWait = 30s;
 constexpr auto kLatencyBound = 1ms;
 constexpr auto kAnswerWait = 5s;
 #endif
-const std::string kWaitMs = std::to_string(std::chrono::milliseconds(kScanWait).count());
 
 bool starts_with(const std::string& text, const std::string& prefix) {
     return text.rfind(prefix, 0) == 0;

@@ -31,12 +31,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-#if defined(BINLIGHT_SANITIZED)
-constexpr auto kScanWait = 240s;
-#else
-constexpr auto kScanWait = 30s;
-#endif
-const std::string kWaitMs = std::to_string(std::chrono::milliseconds(kScanWait).count());
 // Saving a scan: a second or two of CPU, at the lowest priority.
 constexpr auto kSaveWait = 10 * kScanWait;
 

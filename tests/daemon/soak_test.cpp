@@ -26,6 +26,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "support/daemon_process.hpp"
@@ -64,18 +65,38 @@ long resident_kib(pid_t pid) {
     return -1;
 }
 
-// Open descriptors of the process; -1 if they cannot be listed.
-int descriptors(pid_t pid) {
-    DIR* dir = ::opendir(("/proc/" + std::to_string(pid) + "/fd").c_str());
+// The open descriptors of the process, each as "fd -> what it is", in fd
+// order; empty if they cannot be listed.
+std::vector<std::string> descriptors(pid_t pid) {
+    const std::string folder = "/proc/" + std::to_string(pid) + "/fd";
+    std::vector<std::pair<int, std::string>> found;
+    DIR* dir = ::opendir(folder.c_str());
     if (dir == nullptr) {
-        return -1;
+        return {};
     }
-    int count = 0;
     while (const dirent* entry = ::readdir(dir)) {
-        count += entry->d_name[0] != '.' ? 1 : 0;
+        if (entry->d_name[0] == '.') {
+            continue;
+        }
+        char target[512] = {};
+        const ssize_t n = ::readlink((folder + "/" + entry->d_name).c_str(), target, sizeof target - 1);
+        found.emplace_back(std::atoi(entry->d_name), n > 0 ? std::string(target, static_cast<std::size_t>(n)) : "?");
     }
     ::closedir(dir);
-    return count;
+    std::sort(found.begin(), found.end());
+    std::vector<std::string> lines;
+    for (const auto& [fd, target] : found) {
+        lines.push_back(std::to_string(fd) + " -> " + target);
+    }
+    return lines;
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+    std::string text;
+    for (const std::string& line : lines) {
+        text += "  " + line + "\n";
+    }
+    return text;
 }
 
 bool starts_with(const std::string& text, const std::string& prefix) {
@@ -96,7 +117,7 @@ void soak(DaemonProcess& daemon, int port, int cycles) {
     ASSERT_TRUE(robot.connected());
 
     long warm_kib = -1;
-    int warm_descriptors = -1;
+    std::vector<std::string> warm_descriptors;
     long peak_kib = 0;
     int picks = 0;
     const Clock::time_point started = Clock::now();
@@ -129,16 +150,19 @@ void soak(DaemonProcess& daemon, int port, int cycles) {
         }
     }
     const long end_kib = resident_kib(daemon.pid());
-    const int end_descriptors = descriptors(daemon.pid());
+    const std::vector<std::string> end_descriptors = descriptors(daemon.pid());
     const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
     std::printf(
         "%d cycles in %.0f s (%.3f s each), %d with a pick; VmRSS after %d warm-up cycles %ld KiB, at the "
         "end %ld KiB (%+ld KiB), peak sampled %ld KiB; %d descriptors, %d at the end\n",
         cycles, seconds, seconds / cycles, picks, warm_up, warm_kib, end_kib, end_kib - warm_kib, peak_kib,
-        warm_descriptors, end_descriptors);
+        static_cast<int>(warm_descriptors.size()), static_cast<int>(end_descriptors.size()));
     ASSERT_GT(warm_kib, 0);
     EXPECT_LE(end_kib - warm_kib, kMaxGrowthKiB) << "resident memory grew";
-    EXPECT_EQ(end_descriptors, warm_descriptors) << "descriptors leaked";
+    EXPECT_FALSE(warm_descriptors.empty());
+    EXPECT_EQ(end_descriptors, warm_descriptors) << "descriptors changed: after the warm-up\n"
+                                                 << joined(warm_descriptors) << "at the end\n"
+                                                 << joined(end_descriptors);
     EXPECT_GE(picks, cycles * 9 / 10) << "most scans of an unchanged pile offer a pick";
     EXPECT_EQ(daemon.stop(), 0) << daemon.log();
 }

@@ -12,6 +12,16 @@
 
 namespace binlight::testing {
 
+// How long a robot waits for a scan of the simulated cell: sanitized
+// builds scan several times slower.
+#if defined(BINLIGHT_SANITIZED)
+inline constexpr std::chrono::seconds kScanWait{240};
+#else
+inline constexpr std::chrono::seconds kScanWait{30};
+#endif
+// The same as NEXT's wait_ms argument.
+inline const std::string kWaitMs = std::to_string(std::chrono::milliseconds(kScanWait).count());
+
 // A free TCP port on 127.0.0.1 (bound and released: good enough for tests
 // that run in one process each).
 int free_tcp_port();

@@ -3,9 +3,13 @@
 // NEXT with a wait until the picks arrive, DONE <pick> OK for each pick
 // (the simulated world removes the part and the pile settles), SCAN again
 // when the picks of a scan are used up, until the cell answers EMPTY.
-// Prints every pick and, at the end, the cycle times.
+// Prints every pick and, at the end, the cycle times. With --calibrate it
+// first shows the cell the calibration ball on its tool at twelve flange
+// poses over the bin (CAL ADD) and solves the hand-eye calibration (CAL
+// SOLVE), as docs/calibration.md describes.
 //
 //   binlight-robot-sim [--host 127.0.0.1] [--port 50200] [--max-scans N] [--wait-ms MS]
+//                      [--calibrate] [--bin-centre X Y Z] [--ball-offset X Y Z]
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -22,6 +26,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Geometry>
 
 namespace {
 
@@ -104,6 +109,53 @@ double median(std::vector<double> values) {
     return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
+// A calibration pose: the ball over the bin at (dx, dy) from its centre and
+// dz above its floor, the tool down, tilted about x and y and turned.
+struct CalibrationPose {
+    double dx, dy, dz, tilt_x, tilt_y, turn;
+};
+
+// Spread over the camera's view at picking heights, tilted up to 15
+// degrees about both axes and turned about the tool.
+constexpr CalibrationPose kCalibrationPoses[] = {
+    {0, 0, 210, 0, 0, 0},         {-120, 80, 150, 12, -8, 30},  {120, -80, 270, -10, 12, -40},
+    {-100, -90, 130, 8, 10, 60},  {110, 90, 250, -12, -6, -70}, {0, 60, 300, 15, 0, 90},
+    {-130, -10, 270, 0, 15, -90}, {130, 10, 160, -15, -10, 15}, {20, -100, 200, 10, -12, -20},
+    {-40, 100, 240, -8, 14, 45},  {60, 30, 140, 14, 8, -60},    {-60, -50, 290, -14, -12, 75},
+};
+
+// CAL ADD with the flange pose that puts the ball there, in mm and zyx_deg
+// (the link's defaults): R = Rz(A) Ry(B) Rx(C).
+std::string cal_add(const CalibrationPose& p, const Eigen::Vector3d& bin_centre, const Eigen::Vector3d& ball_offset) {
+    constexpr double d = 3.14159265358979323846 / 180.0;
+    const double c = p.tilt_x + 180.0 > 180.0 ? p.tilt_x - 180.0 : p.tilt_x + 180.0;  // tool down: C in (-180, 180]
+    const Eigen::Matrix3d r =
+        (Eigen::AngleAxisd(p.turn * d, Eigen::Vector3d::UnitZ()) *
+         Eigen::AngleAxisd(p.tilt_y * d, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(c * d, Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+    const Eigen::Vector3d ball = bin_centre + Eigen::Vector3d(p.dx, p.dy, p.dz);
+    const Eigen::Vector3d flange = ball - r * ball_offset;
+    char line[128];
+    std::snprintf(line, sizeof line, "CAL ADD %.2f %.2f %.2f %.3f %.3f %.3f", flange.x(), flange.y(), flange.z(),
+                  p.turn, p.tilt_y, c);
+    return line;
+}
+
+// False when the cell refused the calibration.
+bool calibrate(Connection& cell, const Eigen::Vector3d& bin_centre, const Eigen::Vector3d& ball_offset) {
+    std::printf("robot: CAL RESET: %s\n", cell.ask("CAL RESET").c_str());
+    int kept = 0;
+    for (const CalibrationPose& pose : kCalibrationPoses) {
+        const std::string request = cal_add(pose, bin_centre, ball_offset);
+        const std::string answer = cell.ask(request);
+        std::printf("robot: %s: %s\n", request.c_str(), answer.c_str());
+        kept += answer.rfind("OK CAL ", 0) == 0 ? 1 : 0;
+    }
+    const std::string solved = cell.ask("CAL SOLVE");
+    std::printf("robot: CAL SOLVE (%d samples): %s\n", kept, solved.c_str());
+    return solved.rfind("OK CAL ", 0) == 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -116,6 +168,13 @@ int main(int argc, char** argv) {
     app.add_option("--port", port, "the cell's robot link port")->check(CLI::Range(1, 65535));
     app.add_option("--max-scans", max_scans, "give up after this many scans")->check(CLI::Range(1, 100000));
     app.add_option("--wait-ms", wait_ms, "NEXT's wait for a running scan")->check(CLI::Range(0, 600000));
+    bool calibrate_first = false;
+    std::vector<double> bin_centre = {600.0, 0.0, 50.0};
+    std::vector<double> ball_offset = {0.0, 80.0, 120.0};
+    app.add_flag("--calibrate", calibrate_first, "first calibrate the camera with the ball on the tool (CAL)");
+    app.add_option("--bin-centre", bin_centre, "the bin floor's centre in the base frame, mm (for --calibrate)")
+        ->expected(3);
+    app.add_option("--ball-offset", ball_offset, "the ball's centre on the flange, mm (for --calibrate)")->expected(3);
     CLI11_PARSE(app, argc, argv);
 
     try {
@@ -125,6 +184,11 @@ int main(int argc, char** argv) {
             return 1;
         }
         std::printf("robot: connected to %s:%d, %s\n", host.c_str(), port, cell.ask("PING").c_str());
+        if (calibrate_first && !calibrate(cell, {bin_centre[0], bin_centre[1], bin_centre[2]},
+                                          {ball_offset[0], ball_offset[1], ball_offset[2]})) {
+            std::fprintf(stderr, "binlight-robot-sim: the calibration failed\n");
+            return 1;
+        }
         std::vector<double> cycles;
         int picks = 0;
         int scans = 0;
