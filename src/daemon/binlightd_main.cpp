@@ -9,6 +9,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <sys/signalfd.h>
 #include <unistd.h>
 
@@ -143,6 +144,26 @@ std::filesystem::path recordings_directory(const cell::CellConfig& config) {
     return daemon::diagnostic::run_directory(config.diagnostics.run_dir) / "recordings";
 }
 
+// Says so at start-up when the descriptor limit is below what the links
+// may hold at once: past it, connections are refused (through the spare
+// descriptor) before max_clients is reached.
+void check_descriptor_limit(const cell::CellConfig& config) {
+    long needed = 64;  // devices, eventfds, the recorder's files, Aravis's sockets
+    needed += 2 * 16;  // the diagnostic sockets' clients
+    for (const cell::LinkConfig& link : config.links) {
+        const bool listens = link.type == cell::LinkType::tcp || link.type == cell::LinkType::modbus_tcp;
+        needed += listens ? link.max_clients + 1 : 1;
+    }
+    rlimit limit{};
+    if (getrlimit(RLIMIT_NOFILE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
+        static_cast<long>(limit.rlim_cur) < needed) {
+        std::fprintf(stderr,
+                     "binlightd: the descriptor limit %ld is below the %ld the links may need at once "
+                     "(raise LimitNOFILE=, or lower link.max_clients)\n",
+                     static_cast<long>(limit.rlim_cur), needed);
+    }
+}
+
 void notify_status(const char* state) {
     sd_notifyf(0, "STATUS=%s", state);
 }
@@ -160,6 +181,7 @@ int run(const std::string& config_file, const std::vector<std::string>& override
         return 0;
     }
 
+    check_descriptor_limit(config);
     drivers::SystemClock clock;
     notify_status("building the cell's devices");
     const std::unique_ptr<daemon::CellDevices> device_set = daemon::make_cell_devices(config, parts, grippers, clock);

@@ -31,7 +31,6 @@ using Eigen::Vector3d;
 
 constexpr double kPi = 3.14159265358979323846;
 
-
 std::string source_dir() {
     return BINLIGHT_SOURCE_DIR;
 }

@@ -82,6 +82,7 @@ DaemonProcess::DaemonProcess(const std::string& program, const std::vector<std::
         ::execv(program.c_str(), argv.data());
         std::_Exit(127);
     }
+    listener_ = std::thread([this] { receive_notifications(); });
 }
 
 DaemonProcess::~DaemonProcess() {
@@ -89,44 +90,63 @@ DaemonProcess::~DaemonProcess() {
         ::kill(pid_, SIGKILL);
         ::waitpid(pid_, nullptr, 0);
     }
+    listening_ = false;
+    listener_.join();
     ::close(notify_fd_);
     std::remove((directory_ + "/notify").c_str());
     std::remove((directory_ + "/log").c_str());
     ::rmdir(directory_.c_str());
 }
 
-void DaemonProcess::receive_notifications(int timeout_ms) {
-    pollfd p{notify_fd_, POLLIN, 0};
-    while (::poll(&p, 1, timeout_ms) > 0) {
-        char buffer[4096];
-        const ssize_t n = ::recv(notify_fd_, buffer, sizeof buffer, 0);
-        if (n <= 0) {
-            break;
+void DaemonProcess::receive_notifications() {
+    while (listening_) {
+        pollfd p{notify_fd_, POLLIN, 0};
+        if (::poll(&p, 1, 50) <= 0) {
+            continue;
         }
-        notifications_.emplace_back(buffer, static_cast<std::size_t>(n));
-        timeout_ms = 0;
+        char buffer[4096];
+        const ssize_t n = ::recv(notify_fd_, buffer, sizeof buffer, MSG_DONTWAIT);
+        if (n > 0) {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            notifications_.emplace_back(buffer, static_cast<std::size_t>(n));
+        }
     }
+}
+
+std::vector<std::string> DaemonProcess::notifications() const {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return notifications_;
 }
 
 bool DaemonProcess::wait_for_notification(const std::string& text, std::chrono::milliseconds timeout) {
     const Clock::time_point deadline = Clock::now() + timeout;
     std::size_t checked = 0;
+    bool exited = false;
     while (true) {
-        for (; checked < notifications_.size(); ++checked) {
-            if (notifications_[checked].find(text) != std::string::npos) {
-                return true;
+        {
+            const std::lock_guard<std::mutex> lock(mutex_);
+            for (; checked < notifications_.size(); ++checked) {
+                if (notifications_[checked].find(text) != std::string::npos) {
+                    return true;
+                }
             }
         }
-        if (Clock::now() >= deadline) {
+        if (exited || Clock::now() >= deadline) {
             return false;
         }
         int status = 0;
-        if (pid_ > 0 && ::waitpid(pid_, &status, WNOHANG) == pid_) {
-            pid_ = -1;
-            receive_notifications(0);
+        if (pid_ <= 0) {
+            exited = true;
             continue;
         }
-        receive_notifications(std::min(remaining_ms(deadline), 100));
+        if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+            pid_ = -1;
+            // What it sent before it exited is read once more.
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+            exited = true;
+            continue;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(std::min(remaining_ms(deadline), 10)));
     }
 }
 
@@ -136,13 +156,13 @@ int DaemonProcess::wait_exit(std::chrono::milliseconds timeout) {
         int status = 0;
         if (::waitpid(pid_, &status, WNOHANG) == pid_) {
             pid_ = -1;
-            receive_notifications(0);
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));  // its last notifications
             return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         }
         if (Clock::now() >= deadline) {
             return -1;
         }
-        receive_notifications(20);
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     return -1;
 }

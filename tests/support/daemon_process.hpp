@@ -1,13 +1,19 @@
 #pragma once
 // binlightd as a child process for the hardware-in-the-loop tests: started
 // with a config and overrides, its systemd notifications received on a
-// test socket (NOTIFY_SOCKET), its log kept in a file, stopped by SIGTERM.
+// test socket (NOTIFY_SOCKET) by a thread of their own, as systemd would
+// (a notify socket nobody reads blocks the daemon's main thread in
+// sd_notify once ten are queued), its log kept in a file, stopped by
+// SIGTERM.
 // And a robot client speaking the text dialect over a real TCP socket.
 
 #include <sys/types.h>
 
+#include <atomic>
 #include <chrono>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace binlight::testing {
@@ -40,7 +46,7 @@ public:
     // the timeout or when the daemon exited.
     bool wait_for_notification(const std::string& text, std::chrono::milliseconds timeout);
     // Every notification so far, in order.
-    const std::vector<std::string>& notifications() const { return notifications_; }
+    std::vector<std::string> notifications() const;
     // SIGTERM, then the exit status (-1 if it did not exit within the timeout).
     int stop(std::chrono::milliseconds timeout = std::chrono::seconds(20));
     // Waits for it to exit by itself; its exit status or -1.
@@ -49,12 +55,15 @@ public:
     pid_t pid() const { return pid_; }
 
 private:
-    void receive_notifications(int timeout_ms);
+    void receive_notifications();
 
     pid_t pid_ = -1;
     int notify_fd_ = -1;
     std::string directory_;
+    mutable std::mutex mutex_;
     std::vector<std::string> notifications_;
+    std::atomic<bool> listening_{true};
+    std::thread listener_;
 };
 
 class RobotClient {
