@@ -25,8 +25,9 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
   ctest --test-dir "$root/build-sanitize" -j "$jobs" -LE 'soak|bench|no-sanitize' --output-on-failure --timeout 1200
 
 echo "== build (TSan: the cell's threads and the daemon)"
-"$root/tools/build.sh" "$root/build-tsan" -DBINLIGHT_SANITIZE=thread -- cell_test daemon_test binlightd binlight
+"$root/tools/build.sh" "$root/build-tsan" -DBINLIGHT_SANITIZE=thread -- cell_test daemon_test calibration_cell_test \
+  binlightd binlight
 echo "== threaded tests under TSan"
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
   ctest --test-dir "$root/build-tsan" -j "$jobs" --output-on-failure --timeout 1200 \
-  -R '^cell\.|^daemon\.DaemonTest\.(ScansAndOffers|ACameraThatStops|ServesTheRegisterMap|TheTechnicians|ServesTheTextDialectOnASerial)'
+  -R '^cell\.|^daemon\.CalibrationCell\.|^daemon\.DaemonTest\.(ScansAndOffers|ACameraThatStops|ServesTheRegisterMap|TheTechnicians|ServesTheTextDialectOnASerial)'

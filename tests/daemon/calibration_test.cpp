@@ -1,7 +1,9 @@
 // Hand-eye calibration end to end on the simulated cell: the cell is told
 // a camera pose some millimetres and a degree off the truth (a camera
 // knocked since its calibration), a robot over TCP shows it the ball on its
-// tool at twelve flange poses (CAL ADD) and solves (CAL SOLVE). The stored
+// tool at twelve flange poses (CAL ADD) and solves (CAL SOLVE); one pose
+// comes over a serial line and one over a UR-dialect link in metres and
+// rotation vectors. The stored
 // pose is held against the simulator's truth, the picks after it against
 // the simulated world, and a restarted daemon reads the pose back.
 
@@ -22,6 +24,7 @@
 #include "drivers/sim/scene.hpp"
 #include "pick/pose_format.hpp"
 #include "support/daemon_process.hpp"
+#include "support/pty.hpp"
 
 namespace binlight::testing {
 namespace {
@@ -43,7 +46,7 @@ std::string make_run_directory() {
 // The knock: 6, -4, 3 mm and 0.8, -0.6, 0.5 degrees in the camera frame.
 const char* const kKnock = "sim.camera_pose_error=[6.0, -4.0, 3.0, 0.8, -0.6, 0.5]";
 
-std::vector<std::string> arguments(int port, const std::string& run_dir) {
+std::vector<std::string> arguments(int port, const std::string& run_dir, const std::vector<std::string>& extra = {}) {
     std::vector<std::string> args = {"--config", source_dir() + "/firmware_config/sim-cell.toml",
                                      "--set",    "link.0.port=" + std::to_string(port),
                                      "--set",    "sim.set=[\"pile.count=6\"]",
@@ -54,6 +57,10 @@ std::vector<std::string> arguments(int port, const std::string& run_dir) {
     args.push_back("--set");
     args.push_back("cycle.budget_ms=300000");
 #endif
+    for (const std::string& e : extra) {
+        args.push_back("--set");
+        args.push_back(e);
+    }
     return args;
 }
 
@@ -78,13 +85,22 @@ geom::Pose flange_for(const Teach& t) {
     return pose;
 }
 
-// CAL ADD x y z A B C (the link's default pose_format, zyx_deg).
+// CAL ADD x y z A B C (the link's default pose_format, zyx_deg, in mm).
 std::string cal_add(const geom::Pose& flange) {
     const Vector3d p = flange.translation();
     const Vector3d abc = pick::to_zyx_deg(flange.linear());
     char line[128];
     std::snprintf(line, sizeof line, "CAL ADD %.2f %.2f %.2f %.3f %.3f %.3f", p.x(), p.y(), p.z(), abc.x(), abc.y(),
                   abc.z());
+    return line;
+}
+
+// As a UR robot sends it: metres and a rotation vector in radians.
+std::string cal_add_ur(const geom::Pose& flange) {
+    const Vector3d p = flange.translation() * 1e-3;
+    const Vector3d r = pick::to_rotvec(flange.linear());
+    char line[128];
+    std::snprintf(line, sizeof line, "CAL ADD %.6f %.6f %.6f %.6f %.6f %.6f", p.x(), p.y(), p.z(), r.x(), r.y(), r.z());
     return line;
 }
 
@@ -99,10 +115,20 @@ bool contains(const std::string& text, const std::string& part) {
 TEST(CalibrationCell, CalSolvePutsAKnockedCameraRightAndThePicksHold) {
     const std::string run_dir = make_run_directory();
     const int port = free_tcp_port();
-    auto daemon = std::make_unique<DaemonProcess>(BINLIGHTD_PATH, arguments(port, run_dir));
+    const int ur_port = free_tcp_port();
+    test::Pty pty;
+    ASSERT_FALSE(pty.slave_path().empty());
+    auto daemon = std::make_unique<DaemonProcess>(
+        BINLIGHTD_PATH,
+        arguments(port, run_dir,
+                  {"link.1.type=\"serial\"", "link.1.name=\"serial\"", "link.1.device=\"" + pty.slave_path() + "\"",
+                   "link.1.baud=115200", "link.2.type=\"tcp\"", "link.2.name=\"ur\"", "link.2.dialect=\"ur\"",
+                   "link.2.pose_format=\"rotvec\"", "link.2.units=\"m\"", "link.2.port=" + std::to_string(ur_port)}));
     ASSERT_TRUE(daemon->wait_for_notification("READY=1", 60s)) << daemon->log();
     RobotClient robot(port);
     ASSERT_TRUE(robot.connected());
+    RobotClient ur(ur_port);
+    ASSERT_TRUE(ur.connected());
 
     EXPECT_EQ(robot.ask("CAL SOLVE"), "ERR 409 STATE") << "no samples yet";
     EXPECT_EQ(robot.ask("CAL ADD 400 0 600"), "ERR 400 SYNTAX") << "a CAL ADD without its rotation";
@@ -120,9 +146,20 @@ TEST(CalibrationCell, CalSolvePutsAKnockedCameraRightAndThePicksHold) {
         {{620.0, -100.0, 250.0}, 10.0, -12.0, -20.0}, {{560.0, 100.0, 290.0}, -8.0, 14.0, 45.0},
         {{660.0, 30.0, 190.0}, 14.0, 8.0, -60.0},     {{540.0, -50.0, 340.0}, -14.0, -12.0, 75.0},
     };
+    const std::size_t by_serial = teach.size() - 2;
+    const std::size_t by_ur = teach.size() - 1;
     for (std::size_t k = 0; k < teach.size(); ++k) {
-        EXPECT_EQ(robot.ask(cal_add(flange_for(teach[k])), kScanWait + 5s), "OK CAL " + std::to_string(k + 1))
-            << "pose " << k;
+        const geom::Pose flange = flange_for(teach[k]);
+        const std::string kept = "OK CAL " + std::to_string(k + 1);
+        if (k == by_serial) {
+            pty.send(cal_add(flange) + "\r\n");
+            EXPECT_EQ(pty.read_line(kScanWait + 5s), kept) << "pose " << k << " over the serial line";
+        } else if (k == by_ur) {
+            // The UR dialect answers OK with code 0 and no numbers.
+            EXPECT_EQ(ur.ask(cal_add_ur(flange), kScanWait + 5s), "(0,0,0,0,0,0,0,0,0,0)") << "pose " << k;
+        } else {
+            EXPECT_EQ(robot.ask(cal_add(flange), kScanWait + 5s), kept) << "pose " << k;
+        }
     }
     EXPECT_EQ(robot.ask("NEXT"), "ERR 409 STATE") << "the latest scan measured the ball, not parts";
 
@@ -178,8 +215,9 @@ TEST(CalibrationCell, CalSolvePutsAKnockedCameraRightAndThePicksHold) {
     // The simulated world takes each part away before the next burst.
     ASSERT_TRUE(robot.ask("SCAN").rfind("OK SCAN ", 0) == 0);
     ASSERT_TRUE(robot.ask("CAPTURED " + kWaitMs, kScanWait + 5s).rfind("OK CAPTURED ", 0) == 0);
-    EXPECT_EQ(robot.ask("CAL RESET"), "OK CAL 0");
-    EXPECT_EQ(robot.ask("CAL SOLVE"), "ERR 409 STATE") << "the samples are gone";
+    pty.send("CAL RESET\n");
+    EXPECT_EQ(pty.read_line(2s), "OK CAL 0");
+    EXPECT_EQ(ur.ask("CAL SOLVE"), "(409,0,0,0,0,0,0,0,0,0)") << "the samples are gone";
     ASSERT_EQ(daemon->stop(), 0) << daemon->log();
     const std::string log = daemon->log();
     EXPECT_TRUE(contains(log, "sim: " + std::to_string(done) + " picks held, 0 not held or wrong")) << log;
