@@ -55,12 +55,14 @@ install(TARGETS binlight-robot-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 add_executable(binlight-latency bench/latency_bench.cpp)
 target_link_libraries(binlight-latency PRIVATE CLI11::CLI11 PkgConfig::LIBMODBUS Threads::Threads)
 # `ctest -L bench -R latency`: the daemon on the simulated cell with a
-# Modbus link, 100,000 requests from 4 text clients while it scans.
+# Modbus link, 100,000 requests from 4 text clients while it scans; the
+# daemon and the measuring threads at SCHED_FIFO where allowed
+# (docs/daemon.md, "Measured").
 add_test(NAME latency_bench
          COMMAND sh -c "$<TARGET_FILE:binlightd> --config ${PROJECT_SOURCE_DIR}/firmware_config/sim-cell.toml \
                         --set link.0.port=50291 --set 'link.1.type=\"modbus_tcp\"' --set link.1.port=50292 \
-                        --set realtime.lock_memory=false \
+                        --set realtime.fifo_priority=20 \
                         --set 'diagnostics.run_dir=\"${CMAKE_CURRENT_BINARY_DIR}/latency-run\"' & daemon=$!; \
-                        $<TARGET_FILE:binlight-latency> --port 50291 --modbus-port 50292 --requests 100000; \
+                        $<TARGET_FILE:binlight-latency> --port 50291 --modbus-port 50292 --requests 100000 --fifo 10; \
                         status=$?; kill $daemon; wait $daemon; exit $status")
 set_tests_properties(latency_bench PROPERTIES LABELS bench)

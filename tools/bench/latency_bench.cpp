@@ -2,14 +2,21 @@
 // way a robot sees it (request written to answer read), while one more
 // client keeps the cell scanning back to back (SCAN, NEXT until the picks,
 // SCAN again). N text clients over TCP send PING / STATUS / NEXT 0 in
-// turn, and optionally a Modbus TCP client polls the register map.
+// turn, each at most one request per --interval-us as a robot polls, and
+// optionally a Modbus TCP client polls the register map. With --fifo the
+// measuring threads run at that SCHED_FIFO priority: on this one machine
+// they stand in for a robot controller, which has CPUs of its own, so the
+// cell's computing does not delay the robot's side of each request.
 //
-//   binlight-latency --port P [--modbus-port Q] [--clients 4] [--requests 100000] [--json]
+//   binlight-latency --port P [--modbus-port Q] [--clients 4] [--requests 100000]
+//                    [--interval-us 1000] [--fifo 0] [--json]
 
 #include <arpa/inet.h>
 #include <modbus/modbus.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
+#include <pthread.h>
+#include <sched.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -106,6 +113,19 @@ Summary summarise(std::vector<double>& us) {
     return s;
 }
 
+// The calling thread at SCHED_FIFO `priority` (0: left as it is).
+void run_at_fifo(int priority) {
+    if (priority <= 0) {
+        return;
+    }
+    sched_param param{};
+    param.sched_priority = priority;
+    if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) != 0) {
+        std::fprintf(stderr, "binlight-latency: SCHED_FIFO %d refused (CAP_SYS_NICE needed); measuring without\n",
+                     priority);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -115,11 +135,17 @@ int main(int argc, char** argv) {
     int clients = 4;
     long requests = 100000;
     bool json = false;
+    int interval_us = 1000;
+    int fifo = 0;
     app.add_option("--port", port, "the text link's TCP port")->check(CLI::Range(1, 65535));
     app.add_option("--modbus-port", modbus_port, "also poll a Modbus TCP link on this port")
         ->check(CLI::Range(0, 65535));
     app.add_option("--clients", clients, "text clients sending requests")->check(CLI::Range(1, 64));
     app.add_option("--requests", requests, "requests in all, over the text clients")->check(CLI::Range(1L, 100000000L));
+    app.add_option("--interval-us", interval_us, "each client's time from one request to the next, at least")
+        ->check(CLI::Range(0, 1000000));
+    app.add_option("--fifo", fifo, "SCHED_FIFO priority of the measuring threads; 0: normal scheduling")
+        ->check(CLI::Range(0, 99));
     app.add_flag("--json", json, "print the figures as JSON");
     CLI11_PARSE(app, argc, argv);
 
@@ -146,11 +172,14 @@ int main(int argc, char** argv) {
     bool failed = false;
     for (int c = 0; c < clients; ++c) {
         threads.emplace_back([&, c] {
+            run_at_fifo(fifo);
             LineClient client(port);
             std::vector<double>& out = text[static_cast<std::size_t>(c)];
             out.reserve(static_cast<std::size_t>(per_client));
+            Clock::time_point start = Clock::now();
             for (long k = 0; k < per_client && client.ok(); ++k) {
-                const Clock::time_point start = Clock::now();
+                std::this_thread::sleep_until(start + std::chrono::microseconds(interval_us));
+                start = Clock::now();
                 if (client.ask(kinds[k % 3]).empty()) {
                     failed = true;
                     return;
@@ -164,6 +193,7 @@ int main(int argc, char** argv) {
     std::atomic<bool> text_done{false};
     if (modbus_port > 0) {
         plc = std::thread([&] {
+            run_at_fifo(fifo);
             modbus_t* context = modbus_new_tcp("127.0.0.1", modbus_port);
             const Clock::time_point give_up = Clock::now() + std::chrono::seconds(60);
             while (modbus_connect(context) != 0 && Clock::now() < give_up) {
@@ -176,10 +206,12 @@ int main(int argc, char** argv) {
             }
             std::uint16_t counter = 0;
             std::uint16_t response[24];
+            Clock::time_point start = Clock::now();
             while (!text_done.load()) {
                 // NEXT, then poll register 10 until it holds the counter.
+                std::this_thread::sleep_until(start + std::chrono::microseconds(interval_us));
                 const std::uint16_t words[3] = {2, ++counter, 0};
-                const Clock::time_point start = Clock::now();
+                start = Clock::now();
                 if (modbus_write_registers(context, 0, 3, words) != 3) {
                     failed = true;
                     break;
@@ -221,7 +253,8 @@ int main(int argc, char** argv) {
             std::printf("modbus: %zu requests: p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us\n", m.count, m.p50,
                         m.p99, m.p999, m.max);
         }
-        std::printf("while the cell scanned back to back: %ld scans\n", scans.load());
+        std::printf("while the cell scanned back to back: %ld scans; each client at most one request per %d us%s\n",
+                    scans.load(), interval_us, fifo > 0 ? ", measuring threads at SCHED_FIFO" : "");
     }
     return failed ? 1 : 0;
 }
