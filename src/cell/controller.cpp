@@ -69,9 +69,6 @@ bool flange_pose_of(const protocol::FlangePose& numbers, const PoseStyle& style,
         }
         rotation.count = 4;
         rotation.values = {std::sqrt(std::max(0.0, 1.0 - squares)), numbers[3], numbers[4], numbers[5]};
-        if (squares == 0.0) {
-            rotation.values[0] = 1.0;
-        }
     } else {
         rotation.values = {numbers[3], numbers[4], numbers[5], 0.0};
     }

@@ -38,30 +38,12 @@ std::string source_dir() {
     return BINLIGHT_SOURCE_DIR;
 }
 
-std::string make_run_directory() {
-    char pattern[] = "/tmp/binlightd-cal-XXXXXX";
-    return ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
-}
-
 // The knock: 6, -4, 3 mm and 0.8, -0.6, 0.5 degrees in the camera frame.
 const char* const kKnock = "sim.camera_pose_error=[6.0, -4.0, 3.0, 0.8, -0.6, 0.5]";
 
-std::vector<std::string> arguments(int port, const std::string& run_dir, const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> args = {"--config", source_dir() + "/firmware_config/sim-cell.toml",
-                                     "--set",    "link.0.port=" + std::to_string(port),
-                                     "--set",    "sim.set=[\"pile.count=6\"]",
-                                     "--set",    "realtime.lock_memory=false",
-                                     "--set",    "diagnostics.run_dir=\"" + run_dir + "\"",
-                                     "--set",    kKnock};
-#if defined(BINLIGHT_SANITIZED)
-    args.push_back("--set");
-    args.push_back("cycle.budget_ms=300000");
-#endif
-    for (const std::string& e : extra) {
-        args.push_back("--set");
-        args.push_back(e);
-    }
-    return args;
+std::vector<std::string> arguments(int port, const std::string& run_dir, std::vector<std::string> extra = {}) {
+    extra.push_back(kKnock);
+    return sim_cell_arguments(source_dir() + "/firmware_config/sim-cell.toml", port, run_dir, 6, extra);
 }
 
 // A flange pose a robot program would teach: the tool pointing down,

@@ -31,29 +31,8 @@ std::string config_file() {
 
 // A small pile keeps each start-up and scan short; everything else is the
 // default simulated cell.
-// A run directory of its own (the diagnostic sockets), so the daemons of
-// tests running in parallel do not meet.
-std::string run_directory() {
-    char pattern[] = "/tmp/binlightd-run-XXXXXX";
-    return ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
-}
-
 std::vector<std::string> arguments(int port, const std::vector<std::string>& extra = {}) {
-    std::vector<std::string> args = {"--config", config_file(),
-                                     "--set",    "link.0.port=" + std::to_string(port),
-                                     "--set",    "sim.set=[\"pile.count=4\"]",
-                                     "--set",    "realtime.lock_memory=false",
-                                     "--set",    "diagnostics.run_dir=\"" + run_directory() + "\""};
-#if defined(BINLIGHT_SANITIZED)
-    // A sanitized build scans several times slower than the budget allows.
-    args.push_back("--set");
-    args.push_back("cycle.budget_ms=300000");
-#endif
-    for (const std::string& e : extra) {
-        args.push_back("--set");
-        args.push_back(e);
-    }
-    return args;
+    return sim_cell_arguments(config_file(), port, make_run_directory(), 4, extra);
 }
 
 // Five frames rendered, then the frame timeout: seconds at most, several
@@ -398,7 +377,7 @@ std::string run_cli(const std::string& arguments) {
 }
 
 TEST_F(DaemonTest, TheTechniciansCommandsSeeAndActOnTheRunningCell) {
-    const std::string run_dir = run_directory();
+    const std::string run_dir = make_run_directory();
     start({"diagnostics.run_dir=\"" + run_dir + "\""});
     const std::string look = "--socket " + run_dir + "/binlightd.sock";
     const std::string control = "--socket " + run_dir + "/binlightd-control.sock";

@@ -43,29 +43,9 @@ std::string config_file() {
     return std::string(BINLIGHT_SOURCE_DIR) + "/firmware_config/sim-cell.toml";
 }
 
-// A run directory of its own (the diagnostic sockets), so the daemons of
-// tests running in parallel do not meet.
-std::string run_directory() {
-    char pattern[] = "/tmp/binlightd-run-XXXXXX";
-    return ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
-}
-
 // A small pile keeps start-up and the scans short.
 std::vector<std::string> arguments(int port, const std::string& run_dir, const std::vector<std::string>& extra) {
-    std::vector<std::string> args = {"--config", config_file(),
-                                     "--set",    "link.0.port=" + std::to_string(port),
-                                     "--set",    "sim.set=[\"pile.count=4\"]",
-                                     "--set",    "realtime.lock_memory=false",
-                                     "--set",    "diagnostics.run_dir=\"" + run_dir + "\""};
-#if defined(BINLIGHT_SANITIZED)
-    args.push_back("--set");
-    args.push_back("cycle.budget_ms=300000");
-#endif
-    for (const std::string& e : extra) {
-        args.push_back("--set");
-        args.push_back(e);
-    }
-    return args;
+    return sim_cell_arguments(config_file(), port, run_dir, 4, extra);
 }
 
 #if defined(BINLIGHT_SANITIZED)
@@ -232,7 +212,7 @@ class HostileTest : public ::testing::Test {
 protected:
     void start(const std::vector<std::string>& extra = {}) {
         port_ = free_tcp_port();
-        run_dir_ = run_directory();
+        run_dir_ = make_run_directory();
         daemon_ = std::make_unique<DaemonProcess>(BINLIGHTD_PATH, arguments(port_, run_dir_, extra));
         ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 60s)) << daemon_->log();
     }

@@ -39,11 +39,6 @@ using Clock = std::chrono::steady_clock;
 
 constexpr long kMaxGrowthKiB = 1024;
 
-std::string run_directory() {
-    char pattern[] = "/tmp/binlightd-run-XXXXXX";
-    return ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
-}
-
 int soak_cycles() {
     const char* text = std::getenv("BINLIGHT_SOAK_CYCLES");
     if (text == nullptr || *text == '\0') {
@@ -176,7 +171,7 @@ TEST(DaemonSoak, MemoryAndDescriptorsStayFlatOverManyScanCycles) {
         BINLIGHTD_PATH,
         {"--config", cell_config(), "--set", "link.0.port=" + std::to_string(port), "--set",
          R"(sim.set=["pile.count=4", "camera.width=960", "camera.height=768"])", "--set", "realtime.lock_memory=false",
-         "--set", "realtime.worker_nice=0", "--set", "diagnostics.run_dir=\"" + run_directory() + "\""});
+         "--set", "realtime.worker_nice=0", "--set", "diagnostics.run_dir=\"" + make_run_directory() + "\""});
     soak(daemon, port, cycles);
 }
 
@@ -185,9 +180,9 @@ TEST(DaemonSoak, MemoryAndDescriptorsStayFlatOverManyReplayedScans) {
     ASSERT_GT(cycles, 0) << "BINLIGHT_SOAK_CYCLES must be a whole number from 1";
     // Three scans of the default simulated cell, a part taken after each,
     // recorded by the daemon itself.
-    const std::filesystem::path recordings = run_directory();
+    const std::filesystem::path recordings = make_run_directory();
     {
-        const std::string run_dir = run_directory();
+        const std::string run_dir = make_run_directory();
         const int port = free_tcp_port();
         DaemonProcess recorder(
             BINLIGHTD_PATH, {"--config", cell_config(), "--set", "link.0.port=" + std::to_string(port), "--set",
@@ -219,10 +214,11 @@ TEST(DaemonSoak, MemoryAndDescriptorsStayFlatOverManyReplayedScans) {
         ASSERT_EQ(recorder.stop(), 0) << recorder.log();
     }
     const int port = free_tcp_port();
-    DaemonProcess daemon(BINLIGHTD_PATH,
-                         {"--config", cell_config(), "--set", "link.0.port=" + std::to_string(port), "--set",
-                          "camera.driver=\"replay\"", "--set", "camera.replay=\"" + recordings.string() + "\"", "--set",
-                          "realtime.lock_memory=false", "--set", "diagnostics.run_dir=\"" + run_directory() + "\""});
+    DaemonProcess daemon(
+        BINLIGHTD_PATH,
+        {"--config", cell_config(), "--set", "link.0.port=" + std::to_string(port), "--set", "camera.driver=\"replay\"",
+         "--set", "camera.replay=\"" + recordings.string() + "\"", "--set", "realtime.lock_memory=false", "--set",
+         "diagnostics.run_dir=\"" + make_run_directory() + "\""});
     soak(daemon, port, cycles);
     std::filesystem::remove_all(recordings);
 }

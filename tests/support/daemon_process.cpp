@@ -45,6 +45,29 @@ int free_tcp_port() {
     return ntohs(address.sin_port);
 }
 
+std::string make_run_directory() {
+    char pattern[] = "/tmp/binlightd-run-XXXXXX";
+    return ::mkdtemp(pattern) != nullptr ? pattern : "/tmp";
+}
+
+std::vector<std::string> sim_cell_arguments(const std::string& config, int port, const std::string& run_dir, int pile,
+                                            const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {"--config", config,
+                                     "--set",    "link.0.port=" + std::to_string(port),
+                                     "--set",    "sim.set=[\"pile.count=" + std::to_string(pile) + "\"]",
+                                     "--set",    "realtime.lock_memory=false",
+                                     "--set",    "diagnostics.run_dir=\"" + run_dir + "\""};
+#if defined(BINLIGHT_SANITIZED)
+    args.push_back("--set");
+    args.push_back("cycle.budget_ms=300000");
+#endif
+    for (const std::string& e : extra) {
+        args.push_back("--set");
+        args.push_back(e);
+    }
+    return args;
+}
+
 DaemonProcess::DaemonProcess(const std::string& program, const std::vector<std::string>& arguments,
                              std::chrono::microseconds watchdog) {
     char pattern[] = "/tmp/binlightd-test-XXXXXX";

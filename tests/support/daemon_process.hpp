@@ -32,6 +32,18 @@ inline const std::string kWaitMs = std::to_string(std::chrono::milliseconds(kSca
 // that run in one process each).
 int free_tcp_port();
 
+// A run directory of its own under /tmp (the diagnostic sockets,
+// recordings, hand-eye.toml), so the daemons of tests running in parallel
+// do not meet.
+std::string make_run_directory();
+
+// binlightd's arguments for the simulated cell `config` with a pile of
+// `pile` parts: the robot link on `port`, `run_dir`, memory unlocked, and in
+// sanitized builds a cycle budget their slower scans fit in; then
+// "--set e" for each of `extra`.
+std::vector<std::string> sim_cell_arguments(const std::string& config, int port, const std::string& run_dir, int pile,
+                                            const std::vector<std::string>& extra = {});
+
 // Runs a shell command line; what it printed on stdout and stderr.
 std::string command_output(const std::string& command_line);
 
