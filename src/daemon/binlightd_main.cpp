@@ -216,6 +216,7 @@ int run(const std::string& config_file, const std::vector<std::string>& override
     // The simulated camera renders its frames on the acquisition thread: at
     // SCHED_FIFO it would starve the machine, so only an acquisition that
     // waits on a device runs at real-time priority.
+    runtime_params.acquisition_computes = devices.acquisition_computes();
     runtime_params.fifo_priority = devices.acquisition_computes() ? 0 : std::max(0, config.realtime.fifo_priority - 1);
     runtime_params.worker_nice = config.realtime.worker_nice;
     runtime_params.cpus = config.realtime.cpus;

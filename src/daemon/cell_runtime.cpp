@@ -239,7 +239,16 @@ void CellRuntime::configure_thread(bool acquisition) {
         std::fprintf(stderr, "binlightd: SCHED_FIFO %d refused (CAP_SYS_NICE or LimitRTPRIO needed)\n",
                      params_.fifo_priority);
     }
-    // Raising one's own niceness needs no privilege.
+    // Under CFS a woken thread preempts the running one; a batch thread
+    // waits for the next tick instead, and a robot's answer being written
+    // is not cut short by a frame arriving for processing. Neither this nor
+    // raising one's own niceness needs a privilege.
+    if (!acquisition || params_.acquisition_computes) {
+        sched_param param{};
+        if (::pthread_setschedparam(::pthread_self(), SCHED_BATCH, &param) != 0) {
+            std::fprintf(stderr, "binlightd: cannot run a computing thread as SCHED_BATCH\n");
+        }
+    }
     if (params_.worker_nice != 0 &&
         ::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), params_.worker_nice) != 0) {
         std::fprintf(stderr, "binlightd: cannot set the niceness of a worker thread to %d\n", params_.worker_nice);

@@ -51,9 +51,11 @@ struct RuntimeParams {
     hal::Nanoseconds cycle_budget = hal::milliseconds(10000);
     int frame_slots = 8;    // frame buffers between acquisition and processing
     int fifo_priority = 0;  // the acquisition thread's SCHED_FIFO priority; 0: normal scheduling
+    bool acquisition_computes = false;  // it renders (the simulated camera) rather than waits on a device
     // Niceness of the processing thread (and of acquisition without
     // SCHED_FIFO): above the I/O thread's, so a robot's request preempts
-    // the number crunching at once.
+    // the number crunching at once. The computing threads also run as
+    // SCHED_BATCH, so that their own wake-ups never preempt the I/O thread.
     int worker_nice = 10;
     std::vector<int> cpus;
     // Called on the acquisition thread before each burst (the simulated

@@ -130,37 +130,50 @@ void Triangulator::prepare(int axis) {
     auto seen_at = [&](const Eigen::Vector3d& a, double w) -> std::optional<Eigen::Vector2d> {
         return projector.project(a / w + t_pc_);
     };
+    double worst_error_mm = fit_error_mm_;
     for (std::size_t i = 0; i < pixels; ++i) {
         const Eigen::Vector3d a = R_pc_ * Eigen::Vector3d(ray_x_[i], ray_y_[i], 1.0);
-        // Coarse: the pinhole projection, first and last scan step inside.
-        int first = -1;
-        int last = -1;
-        for (int k = 0; k < kScan; ++k) {
-            const double w = w_min + (w_max - w_min) * k / (kScan - 1);
-            const Eigen::Vector3d q = a + t_pc_ * w;
-            if (q.z() <= 0.0) {
-                continue;
+        // Coarse: the scan steps whose pinhole projection lands within a
+        // tenth of the image around it. Along a + t_pc w the projection is a
+        // ratio of linear functions of w, so q.z > 0 and each image edge bound
+        // w from one side: the steps inside form one run, found in closed form.
+        double w_lo = -std::numeric_limits<double>::infinity();
+        double w_hi = std::numeric_limits<double>::infinity();
+        auto positive = [&](double alpha, double beta) {  // alpha + beta w > 0
+            if (beta > 0.0) {
+                w_lo = std::max(w_lo, -alpha / beta);
+            } else if (beta < 0.0) {
+                w_hi = std::min(w_hi, -alpha / beta);
+            } else if (alpha <= 0.0) {
+                w_hi = -std::numeric_limits<double>::infinity();
             }
-            const Eigen::Vector2d pixel(projector.fx * q.x() / q.z() + projector.cx,
-                                        projector.fy * q.y() / q.z() + projector.cy);
-            if (pixel.x() > -0.1 * projector.width && pixel.x() < 1.1 * projector.width &&
-                pixel.y() > -0.1 * projector.height && pixel.y() < 1.1 * projector.height) {
-                first = first < 0 ? k : first;
-                last = k;
-            }
-        }
-        if (first < 0) {
-            continue;
+        };
+        positive(a.z(), t_pc_.z());
+        for (int image_axis = 0; image_axis < 2; ++image_axis) {
+            const double f = image_axis == 0 ? projector.fx : projector.fy;
+            const double c = image_axis == 0 ? projector.cx : projector.cy;
+            const double size = image_axis == 0 ? projector.width : projector.height;
+            const double low_edge = -0.1 * size - c;
+            const double high_edge = 1.1 * size - c;
+            positive(f * a[image_axis] - low_edge * a.z(), f * t_pc_[image_axis] - low_edge * t_pc_.z());
+            positive(high_edge * a.z() - f * a[image_axis], high_edge * t_pc_.z() - f * t_pc_[image_axis]);
         }
         const double step = (w_max - w_min) / (kScan - 1);
+        const double first = std::max(0.0, std::floor((w_lo - w_min) / step) + 1.0);
+        const double last = std::min(kScan - 1.0, std::ceil((w_hi - w_min) / step) - 1.0);
+        if (!(first <= last)) {
+            continue;
+        }
         const double lo = std::max(w_min, w_min + (first - 1) * step);
         const double hi = std::min(w_max, w_min + (last + 1) * step);
         double t[kSamples];
         double w[kSamples];
         bool kept[kSamples];
         int count = 0;
+        // The basis is the powers of t, so the normal matrix is Hankel: its
+        // entries are the power sums of t up to twice the degree.
         using Basis = Eigen::Matrix<double, kFitTerms, 1>;
-        Eigen::Matrix<double, kFitTerms, kFitTerms> normal = Eigen::Matrix<double, kFitTerms, kFitTerms>::Zero();
+        double power_sums[2 * kFitTerms - 1] = {};
         Basis rhs = Basis::Zero();
         for (int k = 0; k < kSamples; ++k) {
             w[k] = lo + (hi - lo) * k / (kSamples - 1);
@@ -170,17 +183,25 @@ void Triangulator::prepare(int axis) {
                 continue;
             }
             t[k] = ((*pixel)[axis] - fit.centre) * fit.inverse_half_extent;
-            Basis basis;
-            basis[0] = 1.0;
-            for (int j = 1; j < kFitTerms; ++j) {
-                basis[j] = basis[j - 1] * t[k];
+            const double target = w[k] * pole(t[k]);
+            double power = 1.0;
+            for (int j = 0; j < 2 * kFitTerms - 1; ++j) {
+                power_sums[j] += power;
+                if (j < kFitTerms) {
+                    rhs[j] += power * target;
+                }
+                power *= t[k];
             }
-            normal.noalias() += basis * basis.transpose();
-            rhs.noalias() += basis * (w[k] * pole(t[k]));
             ++count;
         }
         if (count < 6) {
             continue;
+        }
+        Eigen::Matrix<double, kFitTerms, kFitTerms> normal;
+        for (int r = 0; r < kFitTerms; ++r) {
+            for (int c = 0; c < kFitTerms; ++c) {
+                normal(r, c) = power_sums[r + c];
+            }
         }
         const Basis c = normal.ldlt().solve(rhs);
         for (int j = 0; j < kFitTerms; ++j) {
@@ -201,9 +222,10 @@ void Triangulator::prepare(int axis) {
                 numerator = numerator * tm + c[j];
             }
             const double fitted = numerator / pole(tm);
-            fit_error_mm_ = std::max(fit_error_mm_, std::abs(1.0 / fitted - 1.0 / w_mid));
+            worst_error_mm = std::max(worst_error_mm, std::abs(1.0 / fitted - 1.0 / w_mid));
         }
     }
+    fit_error_mm_ = worst_error_mm;
 }
 
 bool Triangulator::in_range(const Eigen::Vector3d& point) const {

@@ -190,21 +190,26 @@ TEST(ScanPipeline, MakesNoHeapAllocationOverAHundredSteadyStateCycles) {
         }
     }
 
+#if defined(BINLIGHT_SANITIZED)
+    const int steady_cycles = 12;  // memory errors show in a few cycles; the count is the optimised build's
+#else
+    const int steady_cycles = 100;
+#endif
     const long news = testing::heap_allocations();
     const long mallocs = testing::malloc_calls();
     int cycles = 0;
     int with_picks = 0;
-    for (int cycle = 0; cycle < 100; ++cycle) {
+    for (int cycle = 0; cycle < steady_cycles; ++cycle) {
         ScanReport report;
         cycles += bench.run_cycle(bursts[static_cast<std::size_t>(cycle) % bursts.size()], report) ? 1 : 0;
         with_picks += report.outcome == ScanOutcome::picks ? 1 : 0;
     }
     const long cycle_news = testing::heap_allocations() - news;
     const long cycle_mallocs = testing::malloc_calls() - mallocs;
-    std::printf("heap allocations over 100 steady-state cycles: %ld new, %ld malloc%s\n", cycle_news, cycle_mallocs,
-                testing::malloc_counting() ? "" : " (malloc not counted in this build)");
-    EXPECT_EQ(cycles, 100);
-    EXPECT_EQ(with_picks, 100);
+    std::printf("heap allocations over %d steady-state cycles: %ld new, %ld malloc%s\n", steady_cycles, cycle_news,
+                cycle_mallocs, testing::malloc_counting() ? "" : " (malloc not counted in this build)");
+    EXPECT_EQ(cycles, steady_cycles);
+    EXPECT_EQ(with_picks, steady_cycles);
     EXPECT_EQ(cycle_news, 0);
     EXPECT_EQ(cycle_mallocs, 0);
 }

@@ -120,7 +120,7 @@ TEST(CalibrationCell, CalSolvePutsAKnockedCameraRightAndThePicksHold) {
 
     // Spread over the camera's view at the working height, tilted up to
     // 15 degrees about both axes and turned about the tool.
-    const std::vector<Teach> teach = {
+    std::vector<Teach> teach = {
         {{600.0, 0.0, 260.0}, 0.0, 0.0, 0.0},         {{480.0, 80.0, 200.0}, 12.0, -8.0, 30.0},
         {{720.0, -80.0, 320.0}, -10.0, 12.0, -40.0},  {{500.0, -90.0, 180.0}, 8.0, 10.0, 60.0},
         {{710.0, 90.0, 300.0}, -12.0, -6.0, -70.0},   {{600.0, 60.0, 350.0}, 15.0, 0.0, 90.0},
@@ -128,6 +128,9 @@ TEST(CalibrationCell, CalSolvePutsAKnockedCameraRightAndThePicksHold) {
         {{620.0, -100.0, 250.0}, 10.0, -12.0, -20.0}, {{560.0, 100.0, 290.0}, -8.0, 14.0, 45.0},
         {{660.0, 30.0, 190.0}, 14.0, 8.0, -60.0},     {{540.0, -50.0, 340.0}, -14.0, -12.0, 75.0},
     };
+#if defined(BINLIGHT_SANITIZED)
+    teach.resize(9);  // a sanitized burst takes half a minute; nine poses still pin the pose down
+#endif
     const std::size_t by_serial = teach.size() - 2;
     const std::size_t by_ur = teach.size() - 1;
     for (std::size_t k = 0; k < teach.size(); ++k) {

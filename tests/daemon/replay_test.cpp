@@ -54,26 +54,35 @@ bool starts_with(const std::string& text, const std::string& prefix) {
     return text.rfind(prefix, 0) == 0;
 }
 
-// The captures are rendered once for the suite, as the simulated cell
-// would render its scans: its scene, its patterns, other seeds.
+// The captures are rendered as the simulated cell would render its scans:
+// its scene, its patterns, other seeds; each only once a test needs it.
 class ReplayCellTest : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         char pattern[] = "/tmp/binlight-hil-XXXXXX";
         ASSERT_NE(::mkdtemp(pattern), nullptr);
         captures_ = pattern;
-        for (std::size_t k = 0; k < std::size(kSeeds); ++k) {
+    }
+    static void TearDownTestSuite() { fs::remove_all(captures_); }
+
+    // The folder holding the first `count` captures.
+    static fs::path captures(std::size_t count) {
+        for (std::size_t k = 0; k < count; ++k) {
+            const fs::path folder = captures_ / ("scan-" + std::to_string(k + 1));
+            if (fs::exists(folder)) {
+                continue;
+            }
             std::vector<std::string> overrides = kScene;
             overrides.push_back("sim.seed=" + std::to_string(kSeeds[k]));
             const cell::CellConfig config = cell::load_cell_config(config_file(), overrides);
             const sim::SimWorld world(daemon::simulated_scene(config));
-            sim::write_simulated_capture(world, captures_ / ("scan-" + std::to_string(k + 1)), "replay_test");
+            sim::write_simulated_capture(world, folder, "replay_test");
         }
+        return captures_;
     }
-    static void TearDownTestSuite() { fs::remove_all(captures_); }
 
     // The replay cell on `replay`; with `replay` empty, the simulated cell.
-    void start(const std::vector<std::string>& extra, const fs::path& replay = captures_) {
+    void start(const std::vector<std::string>& extra, const fs::path& replay) {
         char run[] = "/tmp/binlightd-run-XXXXXX";
         ASSERT_NE(::mkdtemp(run), nullptr);
         run_dir_ = run;
@@ -134,7 +143,8 @@ TEST_F(ReplayCellTest, RobotsOnEveryLinkTakePicksThatHoldAgainstTheTruth) {
     ASSERT_FALSE(pty.slave_path().empty());
     const int modbus_port = free_tcp_port();
     start({"link.1.type=\"serial\"", "link.1.name=\"serial\"", "link.1.device=\"" + pty.slave_path() + "\"",
-           "link.2.type=\"modbus_tcp\"", "link.2.name=\"plc\"", "link.2.port=" + std::to_string(modbus_port)});
+           "link.2.type=\"modbus_tcp\"", "link.2.name=\"plc\"", "link.2.port=" + std::to_string(modbus_port)},
+          captures(std::size(kSeeds)));
     ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 120s)) << daemon_->log();
 
     // Scan 1 (capture 1) over TCP, scan 2 (capture 2) over the serial line.
@@ -203,14 +213,14 @@ TEST_F(ReplayCellTest, RobotsOnEveryLinkTakePicksThatHoldAgainstTheTruth) {
 }
 
 TEST_F(ReplayCellTest, RefusesCapturesOfAnotherPatternSequence) {
-    start({"patterns.phase_steps=5"});
+    start({"patterns.phase_steps=5"}, captures(1));
     EXPECT_EQ(daemon_->wait_exit(60s), 1);
     EXPECT_NE(daemon_->log().find("camera.replay: "), std::string::npos) << daemon_->log();
     EXPECT_NE(daemon_->log().find("[patterns]"), std::string::npos) << daemon_->log();
 }
 
 TEST_F(ReplayCellTest, RefusesAPlaceWithNoCapture) {
-    start({"camera.replay=\"" + (captures_ / "scan-9").string() + "\""});
+    start({}, captures_ / "scan-9");
     EXPECT_EQ(daemon_->wait_exit(60s), 1);
     EXPECT_NE(daemon_->log().find("camera.replay: "), std::string::npos) << daemon_->log();
     EXPECT_NE(daemon_->log().find("no capture there"), std::string::npos) << daemon_->log();
@@ -233,7 +243,7 @@ std::size_t files_in(const fs::path& folder) {
 // same pick; `dump` and `record` write the same kind of folder.
 TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
     const fs::path recordings = captures_.parent_path() / (captures_.filename().string() + "-recordings");
-    start({"diagnostics.recordings=\"" + recordings.string() + "\""});
+    start({"diagnostics.recordings=\"" + recordings.string() + "\""}, captures(std::size(kSeeds)));
     ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 120s)) << daemon_->log();
     RobotClient robot(port_);
     EXPECT_EQ(robot.ask("SAVE"), "ERR 409 STATE") << "nothing to save before a scan";
@@ -316,7 +326,7 @@ TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
 // replay cell gives for it, and its DONE does not touch the world; then
 // the camera is back.
 TEST_F(ReplayCellTest, ARecordingPlaysThroughTheRunningSimulatedCell) {
-    start({}, captures_ / "scan-1");
+    start({}, captures(1) / "scan-1");
     ASSERT_TRUE(daemon_->wait_for_notification("READY=1", 120s)) << daemon_->log();
     std::string expected;
     {

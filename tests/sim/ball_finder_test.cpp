@@ -68,11 +68,14 @@ Seen scan_ball(const geom::Pose& flange, const Vector3d& prediction_error) {
 TEST(BallFinderSimulated, TheBallIsFoundWhereTheTruthHasItOverThePile) {
     // Over the bin at three heights, tilted up to 25 degrees, with the
     // prediction up to 40 mm off.
-    const std::vector<geom::Pose> poses = {
+    std::vector<geom::Pose> poses = {
         flange_pose({600.0, 0.0, 280.0}, 0.0, 0.0),      flange_pose({520.0, 60.0, 230.0}, 20.0, -10.0),
         flange_pose({690.0, -70.0, 330.0}, -15.0, 25.0), flange_pose({560.0, -80.0, 200.0}, 10.0, 15.0),
         flange_pose({650.0, 70.0, 300.0}, -25.0, -5.0),
     };
+#if defined(BINLIGHT_SANITIZED)
+    poses.resize(3);  // a sanitized scan takes half a minute
+#endif
     std::vector<double> errors;
     for (std::size_t k = 0; k < poses.size(); ++k) {
         const Vector3d off(std::cos(k) * 25.0, std::sin(k) * 25.0, (static_cast<double>(k) - 2.0) * 10.0);
