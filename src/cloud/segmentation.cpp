@@ -144,6 +144,31 @@ int Segmenter::grow(int seed, int label, const OrganisedCloud& cloud, std::span<
     return count;
 }
 
+void Segmenter::merge(int from, int into) {
+    Segment& source = segments_[static_cast<std::size_t>(from)];
+    Segment& target = segments_[static_cast<std::size_t>(into)];
+    for (int row = source.min_row; row <= source.max_row; ++row) {
+        for (int col = source.min_col; col <= source.max_col; ++col) {
+            std::int32_t& label = labels_[static_cast<std::size_t>(row) * width_ + col];
+            label = label == from ? into : label;
+        }
+    }
+    const float total = static_cast<float>(std::max(1, source.points + target.points));
+    target.centroid =
+        (target.centroid * static_cast<float>(target.points) + source.centroid * static_cast<float>(source.points)) /
+        total;
+    const Eigen::Vector3f normal =
+        target.mean_normal * static_cast<float>(target.points) + source.mean_normal * static_cast<float>(source.points);
+    target.mean_normal = normal.squaredNorm() > 0.0f ? normal.normalized() : target.mean_normal;
+    target.points += source.points;
+    target.min_col = std::min(target.min_col, source.min_col);
+    target.max_col = std::max(target.max_col, source.max_col);
+    target.min_row = std::min(target.min_row, source.min_row);
+    target.max_row = std::max(target.max_row, source.max_row);
+    target.highest_z = std::max(target.highest_z, source.highest_z);
+    source.points = 0;
+}
+
 void Segmenter::finish_segments(const OrganisedCloud& cloud, std::span<const SurfaceNormal> normals) {
     for (int s = 0; s < segment_count_; ++s) {
         Segment& segment = segments_[static_cast<std::size_t>(s)];

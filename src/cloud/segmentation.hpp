@@ -74,6 +74,10 @@ public:
                                      const SegmentationParams& params);
 
     std::span<const std::int32_t> labels() const { return labels_; }
+    // Joins segment `from` into `into` (one face the edges split where
+    // something lies across it): its points take the label, `into` the
+    // statistics of both, and `from` stays in the table with no points.
+    void merge(int from, int into);
     // Of the last call: regions dropped for too few or too many points, or
     // for want of room in the segment table.
     int dropped_small() const { return dropped_small_; }

@@ -27,10 +27,36 @@ constexpr double kMinRectangularity = 0.5;
 constexpr double kMinPartialFace = 0.8;
 constexpr double kCompleteRectangularity = 0.8;
 constexpr double kConeAngleSlack = 3.0 * M_PI / 180.0;
+// Two plane segments are pieces of one face when their normals agree within
+// this (degrees) and each one's centre lies this near the other's plane (mm).
+constexpr double kJoinAngleDeg = 3.0;
+constexpr double kJoinPlaneMm = 1.0;
+// A cone replaces the cylinder fitted to a segment when its RMS is below
+// this share of the cylinder's.
+constexpr double kConeOverCylinderRms = 0.7;
+// Only a cylinder fitting worse than this (RMS, mm) is tried as a cone: a
+// cylinder's own points fit it to their noise.
+constexpr double kConeSuspectRmsMm = 0.1;
 // A face's or disc's sides, measured from its points, may differ from the
 // model's by this many tolerances: its rim is where the edge marking and
 // the mixed pixels of a depth edge meet.
 constexpr double kFaceSlack = 3.0;
+
+// The axis of a box normal to the face a plane segment's rectangle is,
+// its two sides matching the face's; -1 for none.
+int box_face(const SegmentFit& f, const PartShape& shape, double tol) {
+    if (f.kind != FitKind::plane || f.rectangularity < kMinRectangularity) {
+        return -1;
+    }
+    for (int k = 0; k < 3; ++k) {
+        const double a = std::max(shape.size[(k + 1) % 3], shape.size[(k + 2) % 3]);
+        const double b = std::min(shape.size[(k + 1) % 3], shape.size[(k + 2) % 3]);
+        if (std::abs(f.length1 - a) <= kFaceSlack * tol && std::abs(f.length2 - b) <= kFaceSlack * tol) {
+            return k;
+        }
+    }
+    return -1;
+}
 
 double ms_since(Clock::time_point& start) {
     const Clock::time_point now = Clock::now();
@@ -170,7 +196,7 @@ PartFinder::PartFinder(int camera_width, int camera_height, const PartLibrary& l
 }
 
 void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedCloud& camera_cloud,
-                        const Eigen::Isometry3d& T_base_camera) {
+                        const Eigen::Isometry3d& T_base_camera, std::int32_t also_label) {
     sampled_points_.clear();
     sampled_normals_.clear();
     full_points_.clear();
@@ -200,10 +226,11 @@ void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedClo
         for (int r = std::max(0, row - reach); r <= std::min(work_.height - 1, row + reach); ++r) {
             for (int c = std::max(0, col - reach); c <= std::min(work_.width - 1, col + reach); ++c) {
                 const std::int32_t label = labels[static_cast<std::size_t>(r) * work_.width + c];
-                if (label >= 0 && label != segment.label) {
+                const bool mine = label >= 0 && (label == segment.label || label == also_label);
+                if (label >= 0 && !mine) {
                     return false;
                 }
-                own = own || label == segment.label;
+                own = own || mine;
             }
         }
         return own;
@@ -213,7 +240,7 @@ void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedClo
         for (int col = std::max(0, segment.min_col - reach); col <= std::min(work_.width - 1, segment.max_col + reach);
              ++col) {
             const std::size_t i = static_cast<std::size_t>(row) * work_.width + col;
-            if (labels[i] == segment.label) {
+            if (labels[i] == segment.label || (also_label >= 0 && labels[i] == also_label)) {
                 if (sampled_points_.size() == sampled_points_.capacity()) {
                     continue;
                 }
@@ -369,7 +396,19 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
             }
             return (h1 - l1) * (h2 - l2);
         };
+        // Over every orientation first: a face with a side hidden turns its
+        // principal axes far off its edges, and its smallest box is still
+        // along the edges it shows.
         double angle = 0.5 * std::atan2(2.0 * scatter(0, 1), scatter(0, 0) - scatter(1, 1));
+        double coarse_area = box_area(angle);
+        for (int k = 1; k < 30; ++k) {
+            const double a = angle + k * (0.5 * M_PI / 30.0);
+            const double area = box_area(a);
+            if (area < coarse_area) {
+                coarse_area = area;
+                angle = a;
+            }
+        }
         for (const double step : {kRectangleSearchStep, 0.1 * kRectangleSearchStep}) {
             double best_angle = angle;
             double best_area = box_area(angle);
@@ -520,8 +559,12 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
             out.cylinder = r.shape;
         }
     }
+    bool cone_sampled = false;
+    fit::Cone sampled_cone{};
     if (!flat && want_cone_) {
         const auto r = fitter_.fit(cone_model, points, normals, fit_params, flags);
+        cone_sampled = r.status == fit::FitStatus::ok;
+        sampled_cone = r.shape;
         if (consider(FitKind::cone, r)) {
             out.cone = r.shape;
         }
@@ -543,11 +586,34 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         out.full_points = refine_full(sphere_model, out.sphere);
         out.rms_mm = rms_of(sphere_model, out.sphere);
         break;
-    case FitKind::cylinder:
+    case FitKind::cylinder: {
         out.full_points = refine_full(cylinder_model, out.cylinder);
         out.rms_mm = rms_of(cylinder_model, out.cylinder);
         trimmed_extent(out.cylinder);
+        if (!want_cone_ || out.rms_mm < kConeSuspectRmsMm) {
+            break;
+        }
+        // A short piece of a cone's side reads as a cylinder of its mean
+        // radius, a little worse than as the cone, and with fewer of its
+        // samples within reach of RANSAC's three-point cone. That cone,
+        // refined on the full-resolution points, wins only when it is
+        // clearly closer with as much support.
+        fit::Cone best_cone = sampled_cone;
+        const int best_cone_points = cone_sampled ? refine_full(cone_model, best_cone) : 0;
+        const double best_cone_rms = cone_sampled && cone_model.within_limits(best_cone)
+                                         ? rms_of(cone_model, best_cone)
+                                         : std::numeric_limits<double>::infinity();
+        if (best_cone_rms < kConeOverCylinderRms * out.rms_mm && best_cone_points >= out.full_points) {
+            out.kind = FitKind::cone;
+            out.cone = best_cone;
+            out.full_points = take_full(cone_model, out.cone);
+            out.rms_mm = best_cone_rms;
+            fit::measure_extent(out.cone, full, flagged_indices(), extent_scratch_, kExtentGapMm);
+        } else {
+            take_full(cylinder_model, out.cylinder);
+        }
         break;
+    }
     case FitKind::cone:
         out.full_points = refine_full(cone_model, out.cone);
         out.rms_mm = rms_of(cone_model, out.cone);
@@ -557,6 +623,85 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         break;
     }
     return out;
+}
+
+// A box face with something lying across it is cut into coplanar
+// segments, none of them a whole face. Two such pieces on one plane,
+// together no larger than the library's largest face, are fitted again as
+// one segment; they are joined when that is a whole face of a box.
+void PartFinder::join_split_faces(const cloud::OrganisedCloud& camera_cloud, const Eigen::Isometry3d& T_base_camera) {
+    double longest = 0.0;
+    double widest = 0.0;
+    const auto whole_face = [&](const SegmentFit& f) {
+        for (const PartModel& part : library_.parts) {
+            if (part.shape.primitive == PartPrimitive::box && box_face(f, part.shape, part.tolerance_mm) >= 0) {
+                return true;
+            }
+        }
+        return false;
+    };
+    for (const PartModel& part : library_.parts) {
+        if (part.shape.primitive == PartPrimitive::box) {
+            const auto& size = part.shape.size;
+            const double slack = kFaceSlack * part.tolerance_mm;
+            longest = std::max(longest, std::max({size[0], size[1], size[2]}) + slack);
+            widest = std::max(widest, size[0] + size[1] + size[2] - std::max({size[0], size[1], size[2]}) -
+                                          std::min({size[0], size[1], size[2]}) + slack);
+        }
+    }
+    if (longest == 0.0) {
+        return;
+    }
+    const double cos_parallel = std::cos(kJoinAngleDeg * M_PI / 180.0);
+    for (std::size_t a = 0; a < segments_.size(); ++a) {
+        for (std::size_t b = a + 1; b < segments_.size(); ++b) {
+            const SegmentFit& fa = fits_[a];
+            const SegmentFit& fb = fits_[b];
+            if (fa.kind != FitKind::plane || fb.kind != FitKind::plane || segments_[a].points == 0 ||
+                segments_[b].points == 0 || fa.plane.normal.dot(fb.plane.normal) < cos_parallel ||
+                std::abs(fa.plane.normal.dot(fb.centre) - fa.plane.d) > kJoinPlaneMm ||
+                std::abs(fb.plane.normal.dot(fa.centre) - fb.plane.d) > kJoinPlaneMm || whole_face(fa) ||
+                whole_face(fb)) {
+                continue;
+            }
+            // The two rectangles together, along the first one's sides.
+            double lo1 = std::numeric_limits<double>::infinity();
+            double hi1 = -lo1;
+            double lo2 = lo1;
+            double hi2 = -lo1;
+            for (const SegmentFit* f : {&fa, &fb}) {
+                for (const double s1 : {-0.5, 0.5}) {
+                    for (const double s2 : {-0.5, 0.5}) {
+                        const Eigen::Vector3d corner =
+                            f->centre + f->e1 * (s1 * f->length1) + f->e2 * (s2 * f->length2) - fa.centre;
+                        lo1 = std::min(lo1, corner.dot(fa.e1));
+                        hi1 = std::max(hi1, corner.dot(fa.e1));
+                        lo2 = std::min(lo2, corner.dot(fa.e2));
+                        hi2 = std::max(hi2, corner.dot(fa.e2));
+                    }
+                }
+            }
+            const double long_side = std::max(hi1 - lo1, hi2 - lo2);
+            const double short_side = std::min(hi1 - lo1, hi2 - lo2);
+            if (long_side > longest || short_side > widest) {
+                continue;
+            }
+            cloud::Segment joined = segments_[a];
+            const cloud::Segment& other = segments_[b];
+            joined.min_row = std::min(joined.min_row, other.min_row);
+            joined.max_row = std::max(joined.max_row, other.max_row);
+            joined.min_col = std::min(joined.min_col, other.min_col);
+            joined.max_col = std::max(joined.max_col, other.max_col);
+            gather(joined, camera_cloud, T_base_camera, other.label);
+            const SegmentFit fit = fit_segment(joined, 0x9e3779b97f4a7c15ULL ^ a);
+            if (!whole_face(fit)) {
+                continue;
+            }
+            segmenter_.merge(static_cast<int>(b), static_cast<int>(a));
+            fits_[a] = fit;
+            fits_[b] = SegmentFit{};
+        }
+    }
 }
 
 void PartFinder::add_detection(const Detection& detection) {
@@ -763,15 +908,12 @@ void PartFinder::match(int only_part) {
                         continue;
                     }
                     // The face it is: its two sides match two of the box's.
-                    for (int k = 0; k < 3 && !found; ++k) {
+                    if (const int k = box_face(f, shape, tol); k >= 0) {
                         const int i = (k + 1) % 3;
                         const int j = (k + 2) % 3;
                         const bool i_long = shape.size[i] >= shape.size[j];
                         const double a = i_long ? shape.size[i] : shape.size[j];
                         const double b = i_long ? shape.size[j] : shape.size[i];
-                        if (std::abs(f.length1 - a) > kFaceSlack * tol || std::abs(f.length2 - b) > kFaceSlack * tol) {
-                            continue;
-                        }
                         d.T_base_part =
                             pose_of(frame_with(k, n, i_long ? i : j, f.e1), f.centre - n * (0.5 * shape.size[k]));
                         // With a corner hidden, where the face's centre is rests on the
@@ -931,6 +1073,7 @@ void PartFinder::find(const cloud::OrganisedCloud& camera_cloud, std::span<const
         gather(segments_[s], camera_cloud, T_base_camera);
         fits_[s] = fit_segment(segments_[s], 0x9e3779b97f4a7c15ULL ^ s);
     }
+    join_split_faces(camera_cloud, T_base_camera);
     timings_.fit_ms = ms_since(start);
 
     detection_count_ = 0;

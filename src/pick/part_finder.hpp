@@ -161,9 +161,11 @@ public:
     const PartLibrary& library() const { return library_; }
 
 private:
+    // The segment's points, and those of segment `also_label` with them.
     void gather(const cloud::Segment& segment, const cloud::OrganisedCloud& camera_cloud,
-                const Eigen::Isometry3d& T_base_camera);
+                const Eigen::Isometry3d& T_base_camera, std::int32_t also_label = -1);
     SegmentFit fit_segment(const cloud::Segment& segment, std::uint64_t seed);
+    void join_split_faces(const cloud::OrganisedCloud& camera_cloud, const Eigen::Isometry3d& T_base_camera);
     void match(int only_part);
     void add_detection(const Detection& detection);
 
