@@ -49,8 +49,8 @@ struct ScanProgress {
 struct RuntimeParams {
     cell::SequencerParams sequencer;
     hal::Nanoseconds cycle_budget = hal::milliseconds(10000);
-    int frame_slots = 8;    // frame buffers between acquisition and processing
-    int fifo_priority = 0;  // the acquisition thread's SCHED_FIFO priority; 0: normal scheduling
+    int frame_slots = 8;                // frame buffers between acquisition and processing
+    int fifo_priority = 0;              // the acquisition thread's SCHED_FIFO priority; 0: normal scheduling
     bool acquisition_computes = false;  // it renders (the simulated camera) rather than waits on a device
     // Niceness of the processing thread (and of acquisition without
     // SCHED_FIFO): above the I/O thread's, so a robot's request preempts

@@ -268,9 +268,17 @@ TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
     }
     EXPECT_EQ(files_in(dumped / "frames"), files_in(captures_ / "scan-2" / "frames"));
 
-    // record: the next two scans, each in its own folder.
-    EXPECT_NE(run_cli("record 2 --label rec " + control).find("OK RECORD 2"), std::string::npos);
-    for (const std::string scan : {"3", "4"}) {
+    // record: the next scans, each in its own folder (two; one in the
+    // sanitized builds, where a save takes half a minute of CPU).
+#if defined(BINLIGHT_SANITIZED)
+    const int recorded_scans = 1;
+#else
+    const int recorded_scans = 2;
+#endif
+    const std::string record = "record " + std::to_string(recorded_scans) + " --label rec " + control;
+    EXPECT_NE(run_cli(record).find("OK RECORD " + std::to_string(recorded_scans)), std::string::npos);
+    for (int k = 0; k < recorded_scans; ++k) {
+        const std::string scan = std::to_string(3 + k);
         EXPECT_EQ(robot.ask("SCAN"), "OK SCAN " + scan);
         EXPECT_TRUE(starts_with(robot.ask("NEXT " + kWaitMs, kScanWait + 5s), "PICK " + scan + " "));
     }
@@ -282,10 +290,11 @@ TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
         return at == std::string::npos ? -1 : std::atoi(status.c_str() + at + 10);
     };
     const auto deadline = std::chrono::steady_clock::now() + kSaveWait;
-    while (written() < 4 && std::chrono::steady_clock::now() < deadline) {
+    const int saved_scans = 2 + recorded_scans;
+    while (written() < saved_scans && std::chrono::steady_clock::now() < deadline) {
         std::this_thread::sleep_for(200ms);
     }
-    EXPECT_EQ(written(), 4) << run_cli("status --json " + look);
+    EXPECT_EQ(written(), saved_scans) << run_cli("status --json " + look);
     ASSERT_EQ(daemon_->stop(), 0);
     for (std::istringstream log(daemon_->log()); !log.eof();) {
         std::string line;
@@ -299,7 +308,7 @@ TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
         folders.push_back(e.path());
     }
     std::sort(folders.begin(), folders.end());
-    ASSERT_EQ(folders.size(), 4U) << daemon_->log();
+    ASSERT_EQ(folders.size(), static_cast<std::size_t>(saved_scans)) << daemon_->log();
     fs::path saved;
     int recorded = 0;
     for (const fs::path& folder : folders) {
@@ -307,7 +316,7 @@ TEST_F(ReplayCellTest, ASavedScanReplaysToThePickTheRobotWasOffered) {
         saved = name.find("-scan-1-missed-pick") != std::string::npos ? folder : saved;
         recorded += name.find("-rec") != std::string::npos ? 1 : 0;
     }
-    EXPECT_EQ(recorded, 2);
+    EXPECT_EQ(recorded, recorded_scans);
     ASSERT_FALSE(saved.empty());
 
     // The saved scan, replayed alone: the very pick the robot was offered.
