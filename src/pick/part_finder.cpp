@@ -27,9 +27,19 @@ constexpr double kMinRectangularity = 0.5;
 constexpr double kMinPartialFace = 0.8;
 constexpr double kCompleteRectangularity = 0.8;
 constexpr double kConeAngleSlack = 3.0 * M_PI / 180.0;
+// A cone's side is taken when seen over this share of its slant.
+constexpr double kMinConeSeen = 0.4;
 // Two plane segments are pieces of one face when their normals agree within
 // this (degrees) and each one's centre lies this near the other's plane (mm).
 constexpr double kJoinAngleDeg = 3.0;
+// The share of a disc's extent at either end whose points place its
+// diameter.
+constexpr double kDiameterEndBand = 0.03;
+// A disc seen in part: its longer extent the whole diameter, the other at
+// least this share of it, and at most this rectangularity (a straight cut
+// across a disc fills some of its box's corners).
+constexpr double kMinPartialDisc = 0.5;
+constexpr double kMaxPartialDiscRectangularity = 0.7;
 constexpr double kJoinPlaneMm = 1.0;
 // A cone replaces the cylinder fitted to a segment when its RMS is below
 // this share of the cylinder's.
@@ -500,9 +510,36 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         out.centre -= out.plane.normal * (out.plane.normal.dot(out.centre) - out.plane.d);  // onto the plane
         if (out.length2 > out.length1) {
             std::swap(out.length1, out.length2);
+            std::swap(lo1, lo2);
+            std::swap(hi1, hi2);
             std::swap(out.e1, out.e2);
             out.e2 = -out.e2;
+            std::swap(lo2, hi2);
+            lo2 = -lo2;
+            hi2 = -hi2;
         }
+        // The points at either end of the longer extent, where a disc's
+        // diameter meets its rim: their mean across it is the disc's centre
+        // line, however much of the disc the other way is hidden.
+        const double band = kDiameterEndBand * (hi1 - lo1);
+        double across_sum[2] = {0.0, 0.0};
+        int across_count[2] = {0, 0};
+        for (std::size_t i = 0; i < full.size(); ++i) {
+            if (full_flags[i] != 0) {
+                const Eigen::Vector3d d = fit::to_double(full[i]) - mean;
+                const double along = d.dot(out.e1);
+                const int end = along <= lo1 + band ? 0 : along >= hi1 - band ? 1 : -1;
+                if (end >= 0) {
+                    across_sum[end] += d.dot(out.e2);
+                    ++across_count[end];
+                }
+            }
+        }
+        const double across = across_count[0] > 0 && across_count[1] > 0
+                                  ? 0.5 * (across_sum[0] / across_count[0] + across_sum[1] / across_count[1])
+                                  : 0.5 * (lo2 + hi2);
+        out.diameter_centre = mean + out.e1 * 0.5 * (lo1 + hi1) + out.e2 * across;
+        out.diameter_centre -= out.plane.normal * (out.plane.normal.dot(out.diameter_centre) - out.plane.d);
     };
 
     // Every model the library needs; the best supported wins, and of
@@ -626,9 +663,10 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
 }
 
 // A box face with something lying across it is cut into coplanar
-// segments, none of them a whole face. Two such pieces on one plane,
-// together no larger than the library's largest face, are fitted again as
-// one segment; they are joined when that is a whole face of a box.
+// segments; a strip of it may even pass for a box's narrow face. Two
+// pieces on one plane, together no larger than the library's largest face,
+// are fitted again as one segment; they are joined when that is a whole
+// face of a box.
 void PartFinder::join_split_faces(const cloud::OrganisedCloud& camera_cloud, const Eigen::Isometry3d& T_base_camera) {
     double longest = 0.0;
     double widest = 0.0;
@@ -660,8 +698,7 @@ void PartFinder::join_split_faces(const cloud::OrganisedCloud& camera_cloud, con
             if (fa.kind != FitKind::plane || fb.kind != FitKind::plane || segments_[a].points == 0 ||
                 segments_[b].points == 0 || fa.plane.normal.dot(fb.plane.normal) < cos_parallel ||
                 std::abs(fa.plane.normal.dot(fb.centre) - fa.plane.d) > kJoinPlaneMm ||
-                std::abs(fb.plane.normal.dot(fa.centre) - fb.plane.d) > kJoinPlaneMm || whole_face(fa) ||
-                whole_face(fb)) {
+                std::abs(fb.plane.normal.dot(fa.centre) - fb.plane.d) > kJoinPlaneMm) {
                 continue;
             }
             // The two rectangles together, along the first one's sides.
@@ -807,9 +844,9 @@ void PartFinder::match(int only_part) {
                 // by a few degrees; the model limits allow as much.
                 const double slack = std::atan2(tol, shape.length) + kConeAngleSlack;
                 const double slant = std::hypot(shape.radius, shape.length);
-                // Seen over at least half its slant, within it.
+                // Seen over a good part of its slant, within it.
                 if (std::abs(f.cone.half_angle_rad - nominal) <= slack && f.cone.far_mm <= slant + 2.0 * tol &&
-                    f.cone.near_mm >= -2.0 * tol && f.cone.far_mm - f.cone.near_mm >= 0.5 * slant) {
+                    f.cone.near_mm >= -2.0 * tol && f.cone.far_mm - f.cone.near_mm >= kMinConeSeen * slant) {
                     mismatch = std::abs(f.cone.half_angle_rad - nominal) * shape.length;
                     const Eigen::Vector3d z = -f.cone.axis;
                     d.T_base_part = pose_of(frame_with(2, z, 0, Eigen::Vector3d::UnitX()),
@@ -943,12 +980,19 @@ void PartFinder::match(int only_part) {
                 } else {
                     // An end disc of a solid of revolution: the origin lies
                     // half the length behind it, whichever end it is.
+                    // Eroded at its rim, a disc measures smaller, hardly larger.
+                    const auto diameter = [&](double radius, double length) {
+                        return length >= 2.0 * radius - kFaceSlack * tol && length <= 2.0 * radius + tol;
+                    };
                     const auto disc = [&](double radius) {
-                        // Eroded at its rim, a disc measures smaller, hardly larger.
-                        const auto fits = [&](double length) {
-                            return length >= 2.0 * radius - kFaceSlack * tol && length <= 2.0 * radius + tol;
-                        };
-                        return f.rectangularity < kMinRectangularity && fits(f.length1) && fits(f.length2);
+                        return f.rectangularity < kMinRectangularity && diameter(radius, f.length1) &&
+                               diameter(radius, f.length2);
+                    };
+                    // A cone's base, large and seen at a slant as the cone lies
+                    // on its side, often shows its whole diameter one way only.
+                    const auto partial_disc = [&](double radius) {
+                        return f.rectangularity < kMaxPartialDiscRectangularity && diameter(radius, f.length1) &&
+                               f.length2 >= kMinPartialDisc * 2.0 * radius;
                     };
                     double end_radius = 0.0;
                     double length = shape.length;
@@ -967,10 +1011,13 @@ void PartFinder::match(int only_part) {
                             z = -n;
                         }
                     }
-                    if (end_radius > 0.0 && disc(end_radius)) {
-                        mismatch = std::abs(f.length1 - 2.0 * end_radius) + std::abs(f.length2 - 2.0 * end_radius);
+                    const bool whole = end_radius > 0.0 && disc(end_radius);
+                    if (whole || (shape.primitive == PartPrimitive::cone && partial_disc(end_radius))) {
+                        mismatch = std::abs(f.length1 - 2.0 * end_radius) +
+                                   (whole ? std::abs(f.length2 - 2.0 * end_radius) : 0.0);
+                        const Eigen::Vector3d centre = whole ? f.centre : f.diameter_centre;
                         d.T_base_part =
-                            pose_of(frame_with(2, z, 0, Eigen::Vector3d::UnitX()), f.centre - n * (0.5 * length));
+                            pose_of(frame_with(2, z, 0, Eigen::Vector3d::UnitX()), centre - n * (0.5 * length));
                         // A shaft with ends of one radius leaves which end it is open.
                         d.complete = shape.primitive != PartPrimitive::shaft ||
                                      !part.dimension_matches(shape.shaft_sections().front().radius,

@@ -100,6 +100,9 @@ struct SegmentFit {
     // The share of its points in the corners of its rectangle over a filled
     // rectangle's: about 1 for a rectangle, 0 for a disc.
     double rectangularity = 0.0;
+    // A disc seen in part, its whole diameter along e1: the middle of that
+    // diameter (the chord through the points at either end of e1's extent).
+    Eigen::Vector3d diameter_centre = Eigen::Vector3d::Zero();
     int detection = -1;  // the detection it was used for
 };
 
