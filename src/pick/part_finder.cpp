@@ -32,6 +32,7 @@ constexpr double kMinConeSeen = 0.4;
 // Two plane segments are pieces of one face when their normals agree within
 // this (degrees) and each one's centre lies this near the other's plane (mm).
 constexpr double kJoinAngleDeg = 3.0;
+constexpr double kJoinPlaneMm = 1.0;
 // The share of a disc's extent at either end whose points place its
 // diameter.
 constexpr double kDiameterEndBand = 0.03;
@@ -40,7 +41,6 @@ constexpr double kDiameterEndBand = 0.03;
 // across a disc fills some of its box's corners).
 constexpr double kMinPartialDisc = 0.5;
 constexpr double kMaxPartialDiscRectangularity = 0.7;
-constexpr double kJoinPlaneMm = 1.0;
 // A cone replaces the cylinder fitted to a segment when its RMS is below
 // this share of the cylinder's.
 constexpr double kConeOverCylinderRms = 0.7;
@@ -508,38 +508,38 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         out.length2 = hi2 - lo2;
         out.centre = mean + out.e1 * 0.5 * (lo1 + hi1) + out.e2 * 0.5 * (lo2 + hi2);
         out.centre -= out.plane.normal * (out.plane.normal.dot(out.centre) - out.plane.d);  // onto the plane
-        if (out.length2 > out.length1) {
-            std::swap(out.length1, out.length2);
-            std::swap(lo1, lo2);
-            std::swap(hi1, hi2);
-            std::swap(out.e1, out.e2);
-            out.e2 = -out.e2;
-            std::swap(lo2, hi2);
-            lo2 = -lo2;
-            hi2 = -hi2;
-        }
         // The points at either end of the longer extent, where a disc's
         // diameter meets its rim: their mean across it is the disc's centre
         // line, however much of the disc the other way is hidden.
-        const double band = kDiameterEndBand * (hi1 - lo1);
+        const bool first_longer = out.length1 >= out.length2;
+        const Eigen::Vector3d along_axis = first_longer ? out.e1 : out.e2;
+        const Eigen::Vector3d across_axis = first_longer ? out.e2 : out.e1;
+        const double along_lo = first_longer ? lo1 : lo2;
+        const double along_hi = first_longer ? hi1 : hi2;
+        const double band = kDiameterEndBand * (along_hi - along_lo);
         double across_sum[2] = {0.0, 0.0};
         int across_count[2] = {0, 0};
         for (std::size_t i = 0; i < full.size(); ++i) {
             if (full_flags[i] != 0) {
                 const Eigen::Vector3d d = fit::to_double(full[i]) - mean;
-                const double along = d.dot(out.e1);
-                const int end = along <= lo1 + band ? 0 : along >= hi1 - band ? 1 : -1;
+                const double along = d.dot(along_axis);
+                const int end = along <= along_lo + band ? 0 : along >= along_hi - band ? 1 : -1;
                 if (end >= 0) {
-                    across_sum[end] += d.dot(out.e2);
+                    across_sum[end] += d.dot(across_axis);
                     ++across_count[end];
                 }
             }
         }
         const double across = across_count[0] > 0 && across_count[1] > 0
                                   ? 0.5 * (across_sum[0] / across_count[0] + across_sum[1] / across_count[1])
-                                  : 0.5 * (lo2 + hi2);
-        out.diameter_centre = mean + out.e1 * 0.5 * (lo1 + hi1) + out.e2 * across;
+                                  : across_axis.dot(out.centre - mean);
+        out.diameter_centre = mean + along_axis * 0.5 * (along_lo + along_hi) + across_axis * across;
         out.diameter_centre -= out.plane.normal * (out.plane.normal.dot(out.diameter_centre) - out.plane.d);
+        if (out.length2 > out.length1) {
+            std::swap(out.length1, out.length2);
+            std::swap(out.e1, out.e2);
+            out.e2 = -out.e2;
+        }
     };
 
     // Every model the library needs; the best supported wins, and of
@@ -635,19 +635,21 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         // samples within reach of RANSAC's three-point cone. That cone,
         // refined on the full-resolution points, wins only when it is
         // clearly closer with as much support.
-        fit::Cone best_cone = sampled_cone;
-        const int best_cone_points = cone_sampled ? refine_full(cone_model, best_cone) : 0;
-        const double best_cone_rms = cone_sampled && cone_model.within_limits(best_cone)
-                                         ? rms_of(cone_model, best_cone)
-                                         : std::numeric_limits<double>::infinity();
-        if (best_cone_rms < kConeOverCylinderRms * out.rms_mm && best_cone_points >= out.full_points) {
+        if (!cone_sampled) {
+            break;
+        }
+        fit::Cone cone = sampled_cone;
+        const int cone_points = refine_full(cone_model, cone);
+        const double cone_rms =
+            cone_model.within_limits(cone) ? rms_of(cone_model, cone) : std::numeric_limits<double>::infinity();
+        if (cone_rms < kConeOverCylinderRms * out.rms_mm && cone_points >= out.full_points) {
             out.kind = FitKind::cone;
-            out.cone = best_cone;
-            out.full_points = take_full(cone_model, out.cone);
-            out.rms_mm = best_cone_rms;
+            out.cone = cone;
+            out.full_points = cone_points;
+            out.rms_mm = cone_rms;
             fit::measure_extent(out.cone, full, flagged_indices(), extent_scratch_, kExtentGapMm);
         } else {
-            take_full(cylinder_model, out.cylinder);
+            take_full(cylinder_model, out.cylinder);  // the flags back on the cylinder's points
         }
         break;
     }
@@ -680,11 +682,11 @@ void PartFinder::join_split_faces(const cloud::OrganisedCloud& camera_cloud, con
     };
     for (const PartModel& part : library_.parts) {
         if (part.shape.primitive == PartPrimitive::box) {
-            const auto& size = part.shape.size;
+            std::array<double, 3> size = {part.shape.size[0], part.shape.size[1], part.shape.size[2]};
+            std::sort(size.begin(), size.end());
             const double slack = kFaceSlack * part.tolerance_mm;
-            longest = std::max(longest, std::max({size[0], size[1], size[2]}) + slack);
-            widest = std::max(widest, size[0] + size[1] + size[2] - std::max({size[0], size[1], size[2]}) -
-                                          std::min({size[0], size[1], size[2]}) + slack);
+            longest = std::max(longest, size[2] + slack);
+            widest = std::max(widest, size[1] + slack);
         }
     }
     if (longest == 0.0) {
