@@ -280,6 +280,7 @@ void read_finder(ConfigTable& root, const fs::path& base_dir, CellConfig& config
     f.ransac.max_iterations = static_cast<int>(finder.integer("ransac_iterations", f.ransac.max_iterations, 1, 100000));
     f.ransac.distance_threshold_mm = finder.number("inlier_mm", f.ransac.distance_threshold_mm, 0.01, 50.0);
     f.unknown_min_points = static_cast<int>(finder.integer("unknown_min_points", f.unknown_min_points, 1, 1000000));
+    f.max_rms_over_noise = finder.number("max_rms_over_noise", f.max_rms_over_noise, 1.0, 100.0);
     finder.finish();
 
     ConfigTable picks = root.table("picks");

@@ -43,6 +43,7 @@ ProfileMatch match_profile(std::span<const ProfileSlice> measured, std::span<con
     }
     const auto needed = static_cast<int>(std::ceil(params.min_covered * static_cast<double>(measured.size())));
     double best_score = std::numeric_limits<double>::infinity();
+    double direction_best[2] = {best_score, best_score};
     for (const bool flipped : {false, true}) {
         // Not flipped: z = position - offset, offsets from first - length to
         // last. Flipped: z = offset - position, offsets from first to last +
@@ -65,6 +66,7 @@ ProfileMatch match_profile(std::span<const ProfileSlice> measured, std::span<con
                 continue;
             }
             const double score = sum / covered;
+            direction_best[flipped ? 1 : 0] = std::min(direction_best[flipped ? 1 : 0], score);
             if (score < best_score) {
                 best_score = score;
                 best = {.status = FitStatus::ok,
@@ -75,6 +77,7 @@ ProfileMatch match_profile(std::span<const ProfileSlice> measured, std::span<con
             }
         }
     }
+    best.reversed_score_mm = direction_best[best.flipped ? 0 : 1];
     return best;
 }
 

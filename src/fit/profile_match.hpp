@@ -35,6 +35,9 @@ struct ProfileMatch {
     bool flipped = false;
     double score_mm = 0.0;  // mean |measured - part radius| over the covered slices
     int covered = 0;
+    // The best score facing the other way (infinity when none covers
+    // enough): how surely the profile says which end is which.
+    double reversed_score_mm = 0.0;
 };
 
 // The part's radius at z (mm from its first end); 0 outside it.

@@ -51,6 +51,22 @@ constexpr double kConeSuspectRmsMm = 0.1;
 // model's by this many tolerances: its rim is where the edge marking and
 // the mixed pixels of a depth edge meet.
 constexpr double kFaceSlack = 3.0;
+// Fewer fits than this say too little of the sensor's noise to judge a fit by.
+constexpr std::size_t kMinFitsForNoise = 5;
+// A shaft's radius profile from a segment's samples (a stride apart): slices
+// thick enough to hold a few of them, as many as the longest part needs.
+constexpr double kProfileSliceMm = 2.0;
+constexpr int kProfileSlicePoints = 8;
+constexpr std::size_t kMaxProfileSlices = 512;
+constexpr int kMinProfileSlices = 4;
+// The profile reads the shaft only when the placed part fits its side
+// samples this much closer than the one cylinder did.
+constexpr double kProfileOverCylinderRms = 0.7;
+// It tells the ends apart when the part turned end for end matches this
+// much worse (mean radius difference, mm).
+constexpr double kProfileEndMarginMm = 0.5;
+// Side samples: normals within this of square to the axis.
+constexpr double kSideNormalMaxAxial = 0.5;
 
 // The axis of a box normal to the face a plane segment's rectangle is,
 // its two sides matching the face's; -1 for none.
@@ -141,10 +157,13 @@ PartFinder::PartFinder(int camera_width, int camera_height, const PartLibrary& l
       bin_scratch_(work_.points.size()),
       segmenter_(work_.width, work_.height, params.max_segments),
       fitter_(static_cast<std::size_t>(params.max_segment_points)),
+      rotational_(static_cast<std::size_t>(params.max_segment_points)),
+      slices_(kMaxProfileSlices),
       fits_(static_cast<std::size_t>(params.max_segments)),
       segment_detection_(static_cast<std::size_t>(params.max_segments)),
       segment_mismatch_(static_cast<std::size_t>(params.max_segments)),
       segment_found_(static_cast<std::size_t>(params.max_segments)),
+      rms_scratch_(static_cast<std::size_t>(params.max_segments)),
       detections_(static_cast<std::size_t>(params.max_detections)) {
     if (params.stride < 1 || params.bin_lattice < 1 || params.max_segment_points < 10 ||
         params.max_refine_points < 10 || params.max_detections < 1) {
@@ -627,15 +646,32 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         out.full_points = refine_full(cylinder_model, out.cylinder);
         out.rms_mm = rms_of(cylinder_model, out.cylinder);
         trimmed_extent(out.cylinder);
-        if (!want_cone_ || out.rms_mm < kConeSuspectRmsMm) {
+        if (out.rms_mm < kConeSuspectRmsMm) {
             break;
+        }
+        // A narrow strip of a cylinder's side also fits a larger cylinder
+        // with its axis further off, nearly as well; a bolt's shank and head
+        // in one segment fit no one cylinder. The radius profile tells both.
+        if (fit::Cylinder straight; read_profile(out, straight)) {
+            const int straight_points = refine_full(cylinder_model, straight);
+            const double straight_rms = cylinder_model.within_limits(straight)
+                                            ? rms_of(cylinder_model, straight)
+                                            : std::numeric_limits<double>::infinity();
+            if (straight_rms < kProfileOverCylinderRms * out.rms_mm && straight_points >= out.full_points) {
+                out.cylinder = straight;
+                out.full_points = straight_points;
+                out.rms_mm = straight_rms;
+                trimmed_extent(out.cylinder);
+            } else {
+                take_full(cylinder_model, out.cylinder);
+            }
         }
         // A short piece of a cone's side reads as a cylinder of its mean
         // radius, a little worse than as the cone, and with fewer of its
         // samples within reach of RANSAC's three-point cone. That cone,
         // refined on the full-resolution points, wins only when it is
         // clearly closer with as much support.
-        if (!cone_sampled) {
+        if (!want_cone_ || !cone_sampled || out.profile_part >= 0 || out.rms_mm < kConeSuspectRmsMm) {
             break;
         }
         fit::Cone cone = sampled_cone;
@@ -662,6 +698,100 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         break;
     }
     return out;
+}
+
+// The radius profile of a segment one cylinder fits badly, along that
+// cylinder's axis (refined by the slices' circles). Slid along each shaft of
+// the library and turned end for end, it places a shaft when the placed
+// part fits the side samples clearly closer than the cylinder and the
+// profile crosses a step between sections (else nothing fixes where along
+// the axis the part lies). Otherwise the refined axis and the median slice
+// radius are a straight cylinder to refine from: true when there is one.
+bool PartFinder::read_profile(SegmentFit& out, fit::Cylinder& straight) {
+    const fit::PointSpan points(sampled_points_);
+    const fit::NormalSpan normals(sampled_normals_);
+    fit::SymmetryAxis axis{.point = out.cylinder.point, .axis = out.cylinder.axis, .axis_points = 0};
+    fit::ProfileParams profile_params;
+    profile_params.slice_mm = kProfileSliceMm;
+    profile_params.min_points = kProfileSlicePoints;
+    int count = 0;
+    if (rotational_.radius_profile(points, normals, profile_params, axis, slices_, count) != fit::FitStatus::ok ||
+        count < kMinProfileSlices) {
+        return false;
+    }
+    const auto measured = std::span<const fit::ProfileSlice>(slices_).first(static_cast<std::size_t>(count));
+    double best_rms = kProfileOverCylinderRms * out.rms_mm;
+    for (std::size_t p = 0; p < library_.parts.size(); ++p) {
+        const PartShape& shape = library_.parts[p].shape;
+        if (shape.primitive != PartPrimitive::shaft) {
+            continue;
+        }
+        std::array<fit::ProfileSection, kMaxShaftSections> sections{};
+        for (std::size_t k = 0; k < shape.section_count; ++k) {
+            sections[k] = {.radius_mm = shape.sections[k].radius, .length_mm = shape.sections[k].length};
+        }
+        const auto part = std::span<const fit::ProfileSection>(sections).first(shape.section_count);
+        const fit::ProfileMatch match = fit::match_profile(measured, part, {});
+        if (match.status != fit::FitStatus::ok) {
+            continue;
+        }
+        // Profile z (from the part's first end) of a position along the axis.
+        const auto profile_z = [&](double t) { return match.flipped ? match.offset_mm - t : t - match.offset_mm; };
+        const double seen_a = profile_z(measured.front().position_mm);
+        const double seen_b = profile_z(measured.back().position_mm);
+        bool step_seen = false;
+        double boundary = 0.0;
+        for (std::size_t k = 0; k + 1 < shape.section_count; ++k) {
+            boundary += shape.sections[k].length;
+            step_seen = step_seen || (boundary > std::min(seen_a, seen_b) + kProfileSliceMm &&
+                                      boundary < std::max(seen_a, seen_b) - kProfileSliceMm);
+        }
+        if (!step_seen) {
+            continue;
+        }
+        // The side samples' distances from the placed part's surface.
+        double sum = 0.0;
+        int used = 0;
+        for (std::size_t i = 0; i < points.size(); ++i) {
+            const Eigen::Vector3d q = fit::to_double(points[i]) - axis.point;
+            const double t = axis.axis.dot(q);
+            const double radius = fit::section_radius(part, profile_z(t));
+            if (radius <= 0.0 || std::abs(axis.axis.dot(normals[i].cast<double>())) > kSideNormalMaxAxial) {
+                continue;
+            }
+            const double d = (q - axis.axis * t).norm() - radius;
+            sum += d * d;
+            ++used;
+        }
+        const double rms = used > 0 ? std::sqrt(sum / used) : std::numeric_limits<double>::infinity();
+        if (used < kProfileSlicePoints * kMinProfileSlices || rms >= best_rms) {
+            continue;
+        }
+        best_rms = rms;
+        out.profile_part = static_cast<int>(p);
+        out.profile_z = match.flipped ? Eigen::Vector3d(-axis.axis) : axis.axis;
+        const double origin_t =
+            match.flipped ? match.offset_mm - 0.5 * shape.length : match.offset_mm + 0.5 * shape.length;
+        out.profile_origin = axis.point + axis.axis * origin_t;
+        out.profile_score_mm = match.score_mm;
+        out.profile_certain = match.reversed_score_mm >= match.score_mm + kProfileEndMarginMm;
+    }
+    if (out.profile_part >= 0) {
+        out.rms_mm = best_rms;
+        out.cylinder.point = axis.point;
+        out.cylinder.axis = axis.axis;
+        return false;
+    }
+    for (int k = 0; k < count; ++k) {
+        extent_scratch_[static_cast<std::size_t>(k)] = slices_[static_cast<std::size_t>(k)].radius_mm;
+    }
+    const auto middle = extent_scratch_.begin() + count / 2;
+    std::nth_element(extent_scratch_.begin(), middle, extent_scratch_.begin() + count);
+    straight = out.cylinder;
+    straight.point = axis.point + axis.axis * axis.axis.dot(out.cylinder.point - axis.point);
+    straight.axis = axis.axis;
+    straight.radius = *middle;
+    return true;
 }
 
 // A box face with something lying across it is cut into coplanar
@@ -747,27 +877,45 @@ void PartFinder::add_detection(const Detection& detection) {
     // One part seen as several segments (a plate's top and side, a pin's
     // side and cap) gives several detections; the better one stays.
     const PartModel& part = library_.parts[static_cast<std::size_t>(detection.part)];
-    const double near = std::max(4.0, 0.35 * part.shape.bounding_radius());
-    const bool axial = part.shape.primitive == PartPrimitive::cylinder || part.shape.primitive == PartPrimitive::shaft;
+    // Two solid parts cannot hold their origins closer than twice the
+    // inscribed radius; a few mm closer still, the detections place one part.
+    const double near =
+        std::max({4.0, 0.35 * part.shape.bounding_radius(), 2.0 * (part.shape.inscribed_radius() - part.tolerance_mm)});
+    const bool axial = part.shape.primitive == PartPrimitive::cylinder ||
+                       part.shape.primitive == PartPrimitive::shaft || part.shape.primitive == PartPrimitive::cone;
     const double cos_coaxial = std::cos(params_.coaxial_angle_deg * M_PI / 180.0);
+    const auto better = [](const Detection& a, const Detection& b) {
+        return (a.complete && !b.complete) || (a.complete == b.complete && a.points > b.points);
+    };
     for (std::size_t k = 0; k < detection_count_; ++k) {
         Detection& other = detections_[k];
         if (other.part != detection.part) {
+            // Two parts placed where their solids would overlap: only one
+            // of them is there. Only placed parts say where they are.
+            const PartModel& other_part = library_.parts[static_cast<std::size_t>(other.part)];
+            const double apart = part.shape.inscribed_radius() + other_part.shape.inscribed_radius() -
+                                 part.tolerance_mm - other_part.tolerance_mm;
+            if (detection.complete && other.complete &&
+                (detection.T_base_part.translation() - other.T_base_part.translation()).norm() < apart) {
+                if (better(detection, other)) {
+                    other = detection;
+                }
+                return;
+            }
             continue;
         }
         const Eigen::Vector3d offset = detection.T_base_part.translation() - other.T_base_part.translation();
         const Eigen::Vector3d axis = other.T_base_part.linear().col(2);
-        // Two pieces of one cylinder (something lies across it) share its
-        // axis and lie within its length.
+        // Two pieces of one solid of revolution (something lies across it,
+        // or its base and side are placed apart) share its axis and lie
+        // within its length.
         const bool same_axis = axial && std::abs(axis.dot(detection.T_base_part.linear().col(2))) >= cos_coaxial &&
                                (offset - axis * axis.dot(offset)).norm() <= params_.coaxial_distance_mm &&
                                std::abs(axis.dot(offset)) <= part.shape.length;
         if (offset.norm() > near && !same_axis) {
             continue;
         }
-        const bool replace = (detection.complete && !other.complete) ||
-                             (detection.complete == other.complete && detection.points > other.points);
-        if (replace) {
+        if (better(detection, other)) {
             other = detection;
         }
         return;
@@ -784,6 +932,19 @@ void PartFinder::match(int only_part) {
         return std::clamp(f.inlier_ratio, 0.0, 1.0) * std::exp(-f.rms_mm / 0.3) * (complete ? 1.0 : 0.5);
     };
     std::fill(segment_found_.begin(), segment_found_.end(), 0);
+    // The scan's noise: the median RMS of its segments' fits.
+    std::size_t fitted = 0;
+    for (std::size_t s = 0; s < segment_count; ++s) {
+        if (fits_[s].kind != FitKind::none) {
+            rms_scratch_[fitted++] = fits_[s].rms_mm;
+        }
+    }
+    double max_rms = std::numeric_limits<double>::infinity();
+    if (fitted >= kMinFitsForNoise) {
+        const auto middle = rms_scratch_.begin() + static_cast<std::ptrdiff_t>(fitted / 2);
+        std::nth_element(rms_scratch_.begin(), middle, rms_scratch_.begin() + static_cast<std::ptrdiff_t>(fitted));
+        max_rms = params_.max_rms_over_noise * *middle;
+    }
     for (std::size_t p = 0; p < library_.parts.size(); ++p) {
         if (only_part >= 0 && static_cast<int>(p) != only_part) {
             continue;
@@ -793,6 +954,9 @@ void PartFinder::match(int only_part) {
         const double tol = part.tolerance_mm;
         for (std::size_t s = 0; s < segment_count; ++s) {
             SegmentFit& f = fits_[s];
+            if (f.rms_mm > max_rms || (f.profile_part >= 0 && f.profile_part != static_cast<int>(p))) {
+                continue;
+            }
             Detection d;
             d.part = static_cast<int>(p);
             d.type = shape.primitive;
@@ -856,6 +1020,11 @@ void PartFinder::match(int only_part) {
                     d.complete = true;
                     found = true;
                 }
+            } else if (shape.primitive == PartPrimitive::shaft && f.profile_part >= 0) {
+                d.T_base_part = pose_of(frame_with(2, f.profile_z, 0, Eigen::Vector3d::UnitX()), f.profile_origin);
+                d.complete = f.profile_certain;
+                mismatch = f.profile_score_mm;
+                found = true;
             } else if (shape.primitive == PartPrimitive::shaft && f.kind == FitKind::cylinder) {
                 // The sections seen along this axis, each an interval of
                 // where the part's origin can be.

@@ -32,7 +32,9 @@
 #include "cloud/organised_cloud.hpp"
 #include "cloud/segmentation.hpp"
 #include "fit/fitter.hpp"
+#include "fit/profile_match.hpp"
 #include "fit/refiner.hpp"
+#include "fit/rotational.hpp"
 #include "pick/part_model.hpp"
 
 namespace binlight::pick {
@@ -75,6 +77,11 @@ struct PartFinderParams {
     // cap) within these (degrees, mm).
     double coaxial_angle_deg = 6.0;
     double coaxial_distance_mm = 2.0;
+    // A segment places a part only when it fits its primitive within this
+    // many times the scan's median fit RMS (the sensor's noise): a worse fit
+    // is a primitive laid over something else (a cone over a pin's end, one
+    // cylinder over a bolt's shank and head).
+    double max_rms_over_noise = 2.3;
 };
 
 enum class FitKind : std::uint8_t { none, plane, sphere, cylinder, cone };
@@ -103,6 +110,15 @@ struct SegmentFit {
     // A disc seen in part, its whole diameter along e1: the middle of that
     // diameter (the chord through the points at either end of e1's extent).
     Eigen::Vector3d diameter_centre = Eigen::Vector3d::Zero();
+    // A shaft read from its radius profile, when one cylinder fits the
+    // segment badly (it covers two of the shaft's sections): which part,
+    // where its origin lies, which way its z runs, and whether the profile
+    // tells its ends apart.
+    int profile_part = -1;
+    Eigen::Vector3d profile_origin = Eigen::Vector3d::Zero();
+    Eigen::Vector3d profile_z = Eigen::Vector3d::UnitZ();
+    double profile_score_mm = 0.0;
+    bool profile_certain = false;
     int detection = -1;  // the detection it was used for
 };
 
@@ -168,6 +184,7 @@ private:
     void gather(const cloud::Segment& segment, const cloud::OrganisedCloud& camera_cloud,
                 const Eigen::Isometry3d& T_base_camera, std::int32_t also_label = -1);
     SegmentFit fit_segment(const cloud::Segment& segment, std::uint64_t seed);
+    bool read_profile(SegmentFit& fit, fit::Cylinder& straight);
     void join_split_faces(const cloud::OrganisedCloud& camera_cloud, const Eigen::Isometry3d& T_base_camera);
     void match(int only_part);
     void add_detection(const Detection& detection);
@@ -196,11 +213,14 @@ private:
     std::vector<double> extent_scratch_;
     fit::Fitter fitter_;
     fit::Refiner refiner_;
+    fit::RotationalFitter rotational_;
+    std::vector<fit::ProfileSlice> slices_;
     std::vector<SegmentFit> fits_;
     // Per segment, the detection of the model it matches best.
     std::vector<Detection> segment_detection_;
     std::vector<double> segment_mismatch_;
     std::vector<std::uint8_t> segment_found_;
+    std::vector<double> rms_scratch_;
     std::vector<Detection> detections_;
     std::size_t detection_count_ = 0;
     int unknown_objects_ = 0;

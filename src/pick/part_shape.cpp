@@ -87,6 +87,33 @@ double PartShape::bounding_radius() const {
     return 0.0;
 }
 
+double PartShape::inscribed_radius() const {
+    switch (primitive) {
+    case PartPrimitive::box:
+        return 0.5 * size.minCoeff();
+    case PartPrimitive::sphere:
+        return radius;
+    case PartPrimitive::cylinder:
+        return std::min(radius, 0.5 * length);
+    case PartPrimitive::cone:
+        // The origin is half the height from the apex: the side passes at
+        // that height times the sine of the half-angle.
+        return std::min(0.5 * length * std::sin(std::atan2(radius, length)), 0.5 * length);
+    case PartPrimitive::shaft: {
+        // The nearest of the end faces and each section's side, the side
+        // measured from the nearest point of the section's span.
+        double inside = 0.5 * length;
+        for (std::size_t i = 0; i < section_count; ++i) {
+            const AxisSpan span = shaft_section_span(*this, i);
+            const double along = span.begin > 0.0 ? span.begin : span.end < 0.0 ? -span.end : 0.0;
+            inside = std::min(inside, std::hypot(sections[i].radius, along));
+        }
+        return inside;
+    }
+    }
+    return 0.0;
+}
+
 AxisSpan shaft_section_span(const PartShape& shape, std::size_t section) {
     double begin = -0.5 * shape.length;
     for (std::size_t i = 0; i < section && i < shape.section_count; ++i) {

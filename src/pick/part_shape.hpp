@@ -50,6 +50,9 @@ struct PartShape {
     std::span<const ShaftSection> shaft_sections() const { return {sections.data(), section_count}; }
     // Radius of the smallest sphere about the part-frame origin holding the part.
     double bounding_radius() const;
+    // Radius of the largest sphere about the part-frame origin inside the
+    // part: two parts' origins are at least twice this apart.
+    double inscribed_radius() const;
 };
 
 // The lateral surface of a solid of revolution (cylinder, cone, shaft) at

@@ -146,6 +146,7 @@ TEST(Rotational, BoltAxisProfileStepAndHeadEnd) {
         const double head_true = axis.axis.dot(bolt.base + 28.0 * bolt.axis - axis.point);
         worst_head = std::max(worst_head, std::abs(head - head_true));
         EXPECT_EQ(match.flipped, sign < 0.0);
+        EXPECT_GT(match.reversed_score_mm, match.score_mm + 0.5) << "the head tells the ends apart";
         worst_score = std::max(worst_score, match.score_mm);
         // The part turned end for end matches the other way round, as well.
         const std::vector<ProfileSection> reversed{kBolt[1], kBolt[0]};

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -70,6 +71,25 @@ TEST(PartModel, PrimitiveDefaultsAndTolerance) {
     EXPECT_EQ(
         parse("name = \"cone\"\nnumber = 4\nprimitive = \"cone\"\nradius = 15\nlength = 30\n", "cone.toml").symmetry,
         Symmetry::axial);
+}
+
+TEST(PartShape, InscribedRadiusIsTheNearestSurfaceFromTheOrigin) {
+    EXPECT_DOUBLE_EQ(PartShape::box(60, 40, 8).inscribed_radius(), 4.0);
+    EXPECT_DOUBLE_EQ(PartShape::sphere(15).inscribed_radius(), 15.0);
+    EXPECT_DOUBLE_EQ(PartShape::cylinder(8, 50).inscribed_radius(), 8.0);
+    EXPECT_DOUBLE_EQ(PartShape::cylinder(8, 10).inscribed_radius(), 5.0);
+    // Half the height (15) times sin(atan(15 / 30)).
+    EXPECT_NEAR(PartShape::cone(15, 30).inscribed_radius(), 15.0 / std::sqrt(5.0), 1e-12);
+    // Bolt: the origin lies in the shank, 16.25 mm short of the head.
+    const std::array<ShaftSection, 2> bolt{{{6.0, 40.0}, {9.5, 7.5}}};
+    EXPECT_DOUBLE_EQ(PartShape::shaft(bolt).inscribed_radius(), 6.0);
+    // A thin neck beside the origin: spans -24..-4, -4..-2, -2..24, so the
+    // neck's side is 3 mm off the axis and 2 mm along it.
+    const std::array<ShaftSection, 3> necked{{{5.0, 20.0}, {3.0, 2.0}, {5.0, 26.0}}};
+    EXPECT_DOUBLE_EQ(PartShape::shaft(necked).inscribed_radius(), std::hypot(3.0, 2.0));
+    const std::array<ShaftSection, 3> neck_near{{{5.0, 20.0}, {3.0, 4.0}, {5.0, 16.0}}};
+    // Spans: -20..0, 0..4, 4..20; the neck's side is 3 mm off the origin.
+    EXPECT_DOUBLE_EQ(PartShape::shaft(neck_near).inscribed_radius(), 3.0);
 }
 
 TEST(PartModel, SideGraspsOnACylinderLandOnItsSurface) {

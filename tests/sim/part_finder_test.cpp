@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "drivers/sim/sim_picking.hpp"
@@ -184,6 +186,181 @@ TEST(PartFinderSimulated, UnknownObjectsAreCountedNeverGuessed) {
 // grasp square to its surface comes in over that wall. The pinch turned
 // about its closing direction comes straight down instead, the fingers
 // still closing across the shank; the simulator's truth holds it.
+// A part of the default scene's model `name`, placed by hand.
+sim::PlacedPart placed(const sim::SceneConfig& scene, const std::string& name, int id, const Eigen::Matrix3d& rotation,
+                       const Eigen::Vector3d& origin) {
+    sim::PlacedPart part;
+    part.id = id;
+    for (std::size_t k = 0; k < scene.parts.size(); ++k) {
+        if (scene.parts[k].name == name) {
+            part.template_index = static_cast<int>(k);
+            part.shape = scene.parts[k].shape;
+        }
+    }
+    part.T_base_part.linear() = rotation;
+    part.T_base_part.translation() = origin;
+    part.albedo = 0.55;
+    return part;
+}
+
+// The detections of a hand-placed pile, by model name.
+struct Found {
+    std::vector<std::pair<std::string, Detection>> detections;
+    std::size_t count(const std::string& name) const {
+        return static_cast<std::size_t>(
+            std::count_if(detections.begin(), detections.end(), [&](const auto& d) { return d.first == name; }));
+    }
+    const Detection& first(const std::string& name) const {
+        for (const auto& [n, d] : detections) {
+            if (n == name) {
+                return d;
+            }
+        }
+        throw std::out_of_range("no " + name + " found");
+    }
+};
+
+Found find_in(const sim::SceneConfig& scene, const sim::PileResult& pile) {
+    const sim::SimWorld world(scene, pile);
+    const sim::SimScan scan = sim::scan_simulated(world, sim::precise_pattern_set());
+    PartFinder finder(scan.camera_cloud.width, scan.camera_cloud.height, models().parts);
+    finder.find(scan.camera_cloud, scan.white, world.rig().T_base_camera, bin_of(scene));
+    Found found;
+    for (const Detection& d : finder.detections()) {
+        found.detections.emplace_back(models().parts.parts[static_cast<std::size_t>(d.part)].name, d);
+    }
+    return found;
+}
+
+TEST(PartFinderSimulated, APlateWithAPinAcrossItIsOnePlate) {
+    // The pin cuts the plate's top into two pieces, neither a whole face.
+    const sim::SceneConfig scene = sim::default_scene();
+    const double floor = scene.bin.floor_centre.z();
+    const Eigen::Vector3d plate_origin(600.0, 0.0, floor + 4.0);
+    Eigen::Matrix3d across;  // part z along base y
+    across << Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitY();
+    sim::PileResult pile;
+    pile.parts.push_back(placed(scene, "plate", 1, Eigen::Matrix3d::Identity(), plate_origin));
+    pile.parts.push_back(placed(scene, "pin", 2, across, Eigen::Vector3d(596.0, 0.0, floor + 16.0)));
+    const Found found = find_in(scene, pile);
+    ASSERT_EQ(found.count("plate"), 1u);
+    ASSERT_EQ(found.count("pin"), 1u);
+    EXPECT_EQ(found.detections.size(), 2u);
+    const Detection& plate = found.first("plate");
+    EXPECT_TRUE(plate.complete);
+    EXPECT_LT((plate.T_base_part.translation() - plate_origin).norm(), 1.0);
+}
+
+TEST(PartFinderSimulated, AConeOnItsSideIsOneCone) {
+    // Apex and base rim on the floor, the axis rising at the half-angle; the
+    // side and the slanted base each place it.
+    const sim::SceneConfig scene = sim::default_scene();
+    const double floor = scene.bin.floor_centre.z();
+    const double half_angle = std::atan2(15.0, 30.0);
+    for (const double yaw_deg : {0.0, 70.0, 150.0}) {
+        const double yaw = yaw_deg * M_PI / 180.0;
+        const Eigen::Vector3d to_base(std::cos(half_angle) * std::cos(yaw), std::cos(half_angle) * std::sin(yaw),
+                                      std::sin(half_angle));
+        const Eigen::Vector3d apex(600.0 - 15.0 * std::cos(yaw), -15.0 * std::sin(yaw), floor);
+        const Eigen::Vector3d z = -to_base;
+        const Eigen::Vector3d x = Eigen::Vector3d::UnitZ().cross(z).normalized();
+        Eigen::Matrix3d rotation;
+        rotation << x, z.cross(x), z;
+        const Eigen::Vector3d origin = apex + to_base * 15.0;
+        sim::PileResult pile;
+        pile.parts.push_back(placed(scene, "cone", 1, rotation, origin));
+        const Found found = find_in(scene, pile);
+        ASSERT_EQ(found.detections.size(), 1u) << "yaw " << yaw_deg;
+        ASSERT_EQ(found.count("cone"), 1u) << "yaw " << yaw_deg;
+        const Detection& cone = found.first("cone");
+        EXPECT_LT((cone.T_base_part.translation() - origin).norm(), 1.0) << "yaw " << yaw_deg;
+        EXPECT_GT(cone.T_base_part.linear().col(2).dot(z), std::cos(1.0 * M_PI / 180.0)) << "yaw " << yaw_deg;
+    }
+}
+
+TEST(PartFinderSimulated, ABoltLyingFlatIsReadAsABolt) {
+    // From above, a lying shank shows a narrow strip of its side, which a
+    // larger cylinder with its axis further off fits nearly as well.
+    const sim::SceneConfig scene = sim::default_scene();
+    const double floor = scene.bin.floor_centre.z();
+    for (const double yaw_deg : {10.0, 100.0}) {
+        // Resting on the head's rim and the shank's tip, the axis rises
+        // 3.5 mm over the 40 mm shank towards the head (part +z).
+        const double yaw = yaw_deg * M_PI / 180.0;
+        const double tilt = std::atan2(3.5, 40.0);
+        const Eigen::Vector3d z(std::cos(tilt) * std::cos(yaw), std::cos(tilt) * std::sin(yaw), std::sin(tilt));
+        const Eigen::Vector3d x = Eigen::Vector3d::UnitZ().cross(z).normalized();
+        Eigen::Matrix3d rotation;
+        rotation << x, z.cross(x), z;
+        const Eigen::Vector3d origin(600.0, 0.0, floor + 6.0 + 23.75 * std::tan(tilt));
+        sim::PileResult pile;
+        pile.parts.push_back(placed(scene, "bolt_m12", 1, rotation, origin));
+        const Found found = find_in(scene, pile);
+        ASSERT_EQ(found.count("bolt_m12"), 1u) << "yaw " << yaw_deg;
+        EXPECT_EQ(found.detections.size(), 1u) << "yaw " << yaw_deg;
+        const Detection& bolt = found.first("bolt_m12");
+        const Eigen::Vector3d seen_z = bolt.T_base_part.linear().col(2);
+        EXPECT_GT(std::abs(seen_z.dot(z)), std::cos(0.5 * M_PI / 180.0)) << "yaw " << yaw_deg;
+        const Eigen::Vector3d offset = bolt.T_base_part.translation() - origin;
+        EXPECT_LT((offset - z * z.dot(offset)).norm(), 0.5) << "axis position, yaw " << yaw_deg;
+    }
+}
+
+// Random bins that each once gave a false detection or missed a part in
+// plain view: a cone laid over a pin's end, a pin placed from an eroded bolt
+// head, a second cone 8 mm along a found one's axis, a larger cylinder over a
+// lying shank's strip. Every detection now lies on a part of its model, one
+// detection per part; the lying shanks are found.
+TEST(PartFinderSimulated, BinsThatOnceFooledTheFinderAreAnsweredTruly) {
+    struct Bin {
+        std::uint64_t seed;
+        int parts;
+        int must_find;  // a part id that had been missed; 0: none
+    };
+#if defined(BINLIGHT_SANITIZED)
+    const std::vector<Bin> bins{{10, 16, 0}, {40, 24, 19}};
+#else
+    const std::vector<Bin> bins{{3, 19, 0}, {10, 16, 0}, {19, 17, 9}, {29, 16, 0}, {31, 17, 0}, {40, 24, 19}};
+#endif
+    for (const Bin& bin : bins) {
+        sim::SceneConfig scene = sim::default_scene();
+        scene.seed = bin.seed;
+        scene.pile.count = bin.parts;
+        const Scanned s = scan_scene(scene);
+        PartFinder finder(s.scan.camera_cloud.width, s.scan.camera_cloud.height, models().parts);
+        finder.find(s.scan.camera_cloud, s.scan.white, s.world->rig().T_base_camera, bin_of(scene));
+        const auto& truth = s.world->parts();
+        std::vector<bool> taken(truth.size(), false);
+        for (const Detection& d : finder.detections()) {
+            const PartModel& part = models().parts.parts[static_cast<std::size_t>(d.part)];
+            const Eigen::Vector3d origin = d.T_base_part.translation();
+            const Eigen::Vector3d z = d.T_base_part.linear().col(2);
+            int on = -1;
+            for (std::size_t t = 0; t < truth.size() && on < 0; ++t) {
+                if (taken[t] || scene.parts[static_cast<std::size_t>(truth[t].template_index)].name != part.name) {
+                    continue;
+                }
+                const Eigen::Vector3d offset = truth[t].T_base_part.translation() - origin;
+                // Where along its axis an incomplete detection lies is open;
+                // an incomplete face says its centre only roughly.
+                const bool along_axis = !d.complete && d.type != PartPrimitive::box && d.type != PartPrimitive::sphere;
+                const double distance = along_axis ? (offset - z * z.dot(offset)).norm() : offset.norm();
+                on = distance < (d.complete || along_axis ? 3.0 : 10.0) ? static_cast<int>(t) : -1;
+            }
+            EXPECT_GE(on, 0) << "seed " << bin.seed << ": " << part.name << " at " << origin.transpose()
+                             << " lies on no part of its model, or on one already found";
+            if (on >= 0) {
+                taken[static_cast<std::size_t>(on)] = true;
+            }
+        }
+        for (std::size_t t = 0; t < truth.size(); ++t) {
+            if (truth[t].id == bin.must_find) {
+                EXPECT_TRUE(taken[t]) << "seed " << bin.seed << ": part " << bin.must_find << " missed";
+            }
+        }
+    }
+}
+
 TEST(PartFinderSimulated, ALeaningShaftByTheWallIsPinchedFromStraightAbove) {
     sim::SceneConfig scene = sim::default_scene();
     sim::PileResult pile;

@@ -100,12 +100,38 @@ const char* type_name(sim::SolidType type) {
 
 // For a part the finder missed: the segments lying mostly on it and what
 // they were fitted as.
-void print_segments_of(const pick::PartFinder& finder, const sim::SimWorld& world, int part_id) {
+void print_segment(const pick::PartFinder& finder, int segment, int points, const std::string& on) {
+    const pick::SegmentFit& f = finder.segment_fits()[static_cast<std::size_t>(segment)];
+    std::fprintf(stderr, "    segment %d: %d points%s, %s, inliers %.2f, rms %.3f mm", segment, points, on.c_str(),
+                 pick::fit_kind_name(f.kind), f.inlier_ratio, f.rms_mm);
+    switch (f.kind) {
+    case pick::FitKind::plane:
+        std::fprintf(stderr, ", %.1f x %.1f mm, rectangularity %.3f", f.length1, f.length2, f.rectangularity);
+        break;
+    case pick::FitKind::sphere:
+        std::fprintf(stderr, ", radius %.2f", f.sphere.radius);
+        break;
+    case pick::FitKind::cylinder:
+        std::fprintf(stderr, ", radius %.2f, length %.1f", f.cylinder.radius, f.cylinder.length);
+        break;
+    case pick::FitKind::cone:
+        std::fprintf(stderr, ", half-angle %.2f deg, %.1f..%.1f mm", f.cone.half_angle_rad * kDeg, f.cone.near_mm,
+                     f.cone.far_mm);
+        break;
+    case pick::FitKind::none:
+        break;
+    }
+    std::fprintf(stderr, "\n");
+}
+
+// For each segment, how many of its samples lie on each truth part (-1:
+// the bin).
+std::map<int, std::map<int, int>> segment_truth(const pick::PartFinder& finder, const sim::SimWorld& world) {
     const sim::SurfaceMap& surface = world.surface();
     const int stride = finder.params().stride;
     const auto labels = finder.labels();
     const int width = finder.working_cloud().width;
-    std::map<int, std::pair<int, int>> counts;  // segment -> (on the part, all)
+    std::map<int, std::map<int, int>> counts;
     for (std::size_t i = 0; i < labels.size(); ++i) {
         if (labels[i] < 0) {
             continue;
@@ -115,36 +141,50 @@ void print_segments_of(const pick::PartFinder& finder, const sim::SimWorld& worl
         const std::size_t pixel =
             static_cast<std::size_t>(std::min(row * stride + stride / 2, surface.height - 1)) * surface.width +
             std::min(col * stride + stride / 2, surface.width - 1);
-        auto& c = counts[labels[i]];
-        c.first += surface.part_id[pixel] == part_id ? 1 : 0;
-        ++c.second;
+        ++counts[labels[i]][surface.part_id[pixel]];
     }
-    for (const auto& [segment, c] : counts) {
-        if (c.first < 0.5 * c.second) {
-            continue;
-        }
-        const pick::SegmentFit& f = finder.segment_fits()[static_cast<std::size_t>(segment)];
-        std::fprintf(stderr, "    segment %d: %d points, %s, inliers %.2f, rms %.3f mm", segment, c.second,
-                     pick::fit_kind_name(f.kind), f.inlier_ratio, f.rms_mm);
-        switch (f.kind) {
-        case pick::FitKind::plane:
-            std::fprintf(stderr, ", %.1f x %.1f mm, rectangularity %.3f", f.length1, f.length2, f.rectangularity);
-            break;
-        case pick::FitKind::sphere:
-            std::fprintf(stderr, ", radius %.2f", f.sphere.radius);
-            break;
-        case pick::FitKind::cylinder:
-            std::fprintf(stderr, ", radius %.2f, length %.1f", f.cylinder.radius, f.cylinder.length);
-            break;
-        case pick::FitKind::cone:
-            std::fprintf(stderr, ", half-angle %.2f deg, %.1f..%.1f mm", f.cone.half_angle_rad * kDeg, f.cone.near_mm,
-                         f.cone.far_mm);
-            break;
-        case pick::FitKind::none:
-            break;
-        }
-        std::fprintf(stderr, "\n");
+    return counts;
+}
+
+int total_of(const std::map<int, int>& by_part) {
+    int total = 0;
+    for (const auto& [part, n] : by_part) {
+        total += n;
     }
+    return total;
+}
+
+// The segments mostly on one truth part.
+void print_segments_of(const pick::PartFinder& finder, const sim::SimWorld& world, int part_id) {
+    for (const auto& [segment, by_part] : segment_truth(finder, world)) {
+        const int total = total_of(by_part);
+        const auto on = by_part.find(part_id);
+        if (on != by_part.end() && on->second >= 0.5 * total) {
+            print_segment(finder, segment, total, "");
+        }
+    }
+}
+
+// One segment, with the truth parts its samples lie on.
+void print_segment_on(const pick::PartFinder& finder, const sim::SimWorld& world, const sim::SceneConfig& scene,
+                      int segment) {
+    const auto counts = segment_truth(finder, world);
+    const auto it = counts.find(segment);
+    if (it == counts.end()) {
+        return;
+    }
+    std::string on = " (on";
+    for (const auto& [part, n] : it->second) {
+        std::string name = "bin";
+        for (const sim::PlacedPart& p : world.parts()) {
+            if (p.id == part) {
+                name = scene.parts[static_cast<std::size_t>(p.template_index)].name + " " + std::to_string(part);
+            }
+        }
+        on += " " + name;
+        on += ": " + std::to_string(n);
+    }
+    print_segment(finder, segment, total_of(it->second), on + ")");
 }
 
 }  // namespace
@@ -232,13 +272,33 @@ int main(int argc, char** argv) {
             if (best < 0) {
                 ++s.false_detections;
                 if (verbose) {
-                    std::fprintf(stderr, "seed %llu: false %s at (%.1f, %.1f, %.1f)%s, segment %d\n",
+                    // The nearest part of this model, to tell a duplicate or a
+                    // misplaced detection from a phantom.
+                    int nearest = -1;
+                    double nearest_distance = std::numeric_limits<double>::infinity();
+                    for (std::size_t k = 0; k < truth.size(); ++k) {
+                        const double distance = (truth[k].T_base_part.translation() - origin).norm();
+                        if (scene.parts[static_cast<std::size_t>(truth[k].template_index)].name == part.name &&
+                            distance < nearest_distance) {
+                            nearest = static_cast<int>(k);
+                            nearest_distance = distance;
+                        }
+                    }
+                    std::fprintf(stderr, "seed %llu: false %s at (%.1f, %.1f, %.1f)%s, segment %d",
                                  static_cast<unsigned long long>(scene.seed), part.name.c_str(), origin.x(), origin.y(),
                                  origin.z(), d.complete ? "" : " (incomplete)", d.segment);
+                    if (nearest >= 0) {
+                        std::fprintf(stderr, "; nearest %s %d %.1f mm away%s", part.name.c_str(), nearest,
+                                     nearest_distance,
+                                     taken[static_cast<std::size_t>(nearest)] ? ", already matched" : "");
+                    }
+                    std::fputc('\n', stderr);
+                    print_segment_on(*finder, world, scene, d.segment);
                 }
                 continue;
             }
             taken[static_cast<std::size_t>(best)] = true;
+            s.errors["fit_rms_mm"].add(d.residual_mm);
             truth_of[static_cast<std::size_t>(&d - finder->detections().data())] = best;
             const sim::PlacedPart& tp = truth[static_cast<std::size_t>(best)];
             const Eigen::Vector3d t_origin = tp.T_base_part.translation();
