@@ -8,7 +8,7 @@ add_library(binlight_protocol STATIC protocol/text_parser.cpp protocol/line_asse
                                  protocol/modbus_map.cpp protocol/can_framing.cpp)
 target_link_libraries(binlight_protocol PUBLIC binlight_options)
 
-add_library(binlight_geom STATIC geom/lens.cpp geom/pose.cpp)
+add_library(binlight_geom STATIC geom/convex_hull.cpp geom/lens.cpp geom/pose.cpp)
 target_link_libraries(binlight_geom PUBLIC binlight_options Eigen3::Eigen)
 
 add_library(binlight_cloud STATIC cloud/normals.cpp cloud/outliers.cpp cloud/working_cloud.cpp cloud/bin_model.cpp

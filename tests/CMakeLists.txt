@@ -14,7 +14,8 @@ function(binlight_test name)
                                   ${ARG_PROPERTIES})
 endfunction()
 
-binlight_test(geom_test SOURCES unit/lens_test.cpp unit/pose_test.cpp LIBS binlight_geom LABELS unit)
+binlight_test(geom_test SOURCES unit/convex_hull_test.cpp unit/lens_test.cpp unit/pose_test.cpp LIBS binlight_geom
+              LABELS unit)
 binlight_test(util_test SOURCES unit/config_reader_test.cpp unit/toml_writer_test.cpp LIBS binlight_util LABELS unit)
 binlight_test(light_pattern_test SOURCES unit/pattern_test.cpp unit/code_table_test.cpp LIBS binlight_light
               LABELS unit)

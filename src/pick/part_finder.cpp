@@ -9,6 +9,7 @@
 
 #include "cloud/working_cloud.hpp"
 #include "fit/point_span.hpp"
+#include "geom/convex_hull.hpp"
 
 namespace binlight::pick {
 namespace {
@@ -175,6 +176,8 @@ PartFinder::PartFinder(int camera_width, int camera_height, const PartLibrary& l
     sampled_points_.reserve(cells);
     sampled_normals_.reserve(cells);
     flags_.resize(cells);
+    face_points_.resize(cells);
+    face_hull_.resize(cells + 1);
     // Room for the segment's own cells and as many again from its edge band.
     const std::size_t full = 2 * cells * static_cast<std::size_t>(params.stride * params.stride);
     full_points_.reserve(full);
@@ -408,20 +411,30 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         // near the principal directions. A face with a corner hidden turns
         // its principal axes a few degrees off its edges, and a box along
         // those is larger than the face.
+        // On the hull of the segment's samples in the plane: the orientation
+        // needs no more, and a box's sides touch only hull vertices. In
+        // (u, v), e1 = (cos a, sin a) and e2 = normal x e1 = (-sin a, cos a).
+        std::size_t projected = 0;
+        for (const Eigen::Vector3f& p : points) {
+            const Eigen::Vector3d d = fit::to_double(p) - mean;
+            face_points_[projected++] = Eigen::Vector2d(d.dot(u), d.dot(v));
+        }
+        const auto hull = std::span<const Eigen::Vector2d>(face_hull_)
+                              .first(geom::convex_hull(std::span(face_points_).first(projected), face_hull_));
         const auto box_area = [&](double a) {
-            const Eigen::Vector3d e1 = std::cos(a) * u + std::sin(a) * v;
-            const Eigen::Vector3d e2 = out.plane.normal.cross(e1);
+            const double c = std::cos(a);
+            const double s = std::sin(a);
             double l1 = std::numeric_limits<double>::infinity();
             double h1 = -l1;
             double l2 = l1;
             double h2 = -l1;
-            // On the segment's samples: the orientation needs no more.
-            for (const Eigen::Vector3f& p : points) {
-                const Eigen::Vector3d d = fit::to_double(p) - mean;
-                l1 = std::min(l1, d.dot(e1));
-                h1 = std::max(h1, d.dot(e1));
-                l2 = std::min(l2, d.dot(e2));
-                h2 = std::max(h2, d.dot(e2));
+            for (const Eigen::Vector2d& q : hull) {
+                const double along1 = c * q.x() + s * q.y();
+                const double along2 = c * q.y() - s * q.x();
+                l1 = std::min(l1, along1);
+                h1 = std::max(h1, along1);
+                l2 = std::min(l2, along2);
+                h2 = std::max(h2, along2);
             }
             return (h1 - l1) * (h2 - l2);
         };

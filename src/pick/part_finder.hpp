@@ -211,6 +211,9 @@ private:
     std::vector<std::uint32_t> refine_indices_;
     std::vector<std::uint32_t> full_indices_;
     std::vector<double> extent_scratch_;
+    // A plane segment's samples in its plane, and their convex hull.
+    std::vector<Eigen::Vector2d> face_points_;
+    std::vector<Eigen::Vector2d> face_hull_;
     fit::Fitter fitter_;
     fit::Refiner refiner_;
     fit::RotationalFitter rotational_;
