@@ -28,7 +28,8 @@ binlight_test(sim_test
 binlight_test(sim_picking_test SOURCES sim/sim_picking_test.cpp LIBS binlight_sim_picking LABELS sim)
 binlight_test(drivers_test SOURCES unit/drivers_test.cpp LIBS binlight_drivers_system binlight_drivers_mock
               LABELS unit)
-binlight_test(cloud_test SOURCES cloud/normals_test.cpp cloud/outliers_test.cpp support/allocation_counter.cpp
+binlight_test(cloud_test SOURCES cloud/normals_test.cpp cloud/outliers_test.cpp cloud/segmentation_split_test.cpp
+              support/allocation_counter.cpp
               LIBS binlight_cloud
               LABELS unit)
 binlight_test(fit_test

@@ -169,16 +169,72 @@ void Segmenter::merge(int from, int into) {
     source.points = 0;
 }
 
+int Segmenter::split(int from, std::span<const std::int32_t> cells, const OrganisedCloud& cloud,
+                     std::span<const SurfaceNormal> normals) {
+    if (segment_count_ >= max_segments_) {
+        return -1;
+    }
+    const int label = segment_count_++;
+    for (const std::int32_t c : cells) {
+        labels_[static_cast<std::size_t>(c)] = label;
+    }
+    const Segment old = segments_[static_cast<std::size_t>(from)];
+    count_segment(from, old.min_row, old.max_row, old.min_col, old.max_col, cloud, normals);
+    count_segment(label, old.min_row, old.max_row, old.min_col, old.max_col, cloud, normals);
+    return label;
+}
+
+namespace {
+
+// A segment's statistics, gathered cell by cell.
+void start_segment(Segment& segment, int label, int width, int height) {
+    segment = Segment{};
+    segment.label = label;
+    segment.min_col = width;
+    segment.min_row = height;
+    segment.max_col = -1;
+    segment.max_row = -1;
+    segment.highest_z = -std::numeric_limits<float>::infinity();
+}
+
+void add_cell(Segment& segment, int row, int col, const Point3f& p, const SurfaceNormal& n) {
+    ++segment.points;
+    segment.min_col = std::min(segment.min_col, col);
+    segment.max_col = std::max(segment.max_col, col);
+    segment.min_row = std::min(segment.min_row, row);
+    segment.max_row = std::max(segment.max_row, row);
+    segment.centroid += Eigen::Vector3f(p.x, p.y, p.z);
+    segment.mean_normal += Eigen::Vector3f(n.x, n.y, n.z);
+    segment.highest_z = std::max(segment.highest_z, p.z);
+}
+
+void end_segment(Segment& segment) {
+    segment.centroid /= static_cast<float>(std::max(1, segment.points));
+    if (segment.mean_normal.squaredNorm() > 0.0f) {
+        segment.mean_normal.normalize();
+    }
+}
+
+}  // namespace
+
+void Segmenter::count_segment(int s, int min_row, int max_row, int min_col, int max_col, const OrganisedCloud& cloud,
+                              std::span<const SurfaceNormal> normals) {
+    Segment& segment = segments_[static_cast<std::size_t>(s)];
+    start_segment(segment, s, width_, height_);
+    for (int row = min_row; row <= max_row; ++row) {
+        for (int col = min_col; col <= max_col; ++col) {
+            const std::size_t i = static_cast<std::size_t>(row) * width_ + col;
+            if (labels_[i] == s) {
+                add_cell(segment, row, col, cloud.points[i], normals[i]);
+            }
+        }
+    }
+    end_segment(segment);
+}
+
 void Segmenter::finish_segments(const OrganisedCloud& cloud, std::span<const SurfaceNormal> normals) {
     for (int s = 0; s < segment_count_; ++s) {
-        Segment& segment = segments_[static_cast<std::size_t>(s)];
-        segment = Segment{};
-        segment.label = s;
-        segment.min_col = width_;
-        segment.min_row = height_;
-        segment.max_col = -1;
-        segment.max_row = -1;
-        segment.highest_z = -std::numeric_limits<float>::infinity();
+        start_segment(segments_[static_cast<std::size_t>(s)], s, width_, height_);
     }
     for (int row = 0; row < height_; ++row) {
         for (int col = 0; col < width_; ++col) {
@@ -188,24 +244,11 @@ void Segmenter::finish_segments(const OrganisedCloud& cloud, std::span<const Sur
                 label = kUnlabelled;
                 continue;
             }
-            Segment& segment = segments_[static_cast<std::size_t>(label)];
-            const Point3f& p = cloud.points[i];
-            ++segment.points;
-            segment.min_col = std::min(segment.min_col, col);
-            segment.max_col = std::max(segment.max_col, col);
-            segment.min_row = std::min(segment.min_row, row);
-            segment.max_row = std::max(segment.max_row, row);
-            segment.centroid += Eigen::Vector3f(p.x, p.y, p.z);
-            segment.mean_normal += Eigen::Vector3f(normals[i].x, normals[i].y, normals[i].z);
-            segment.highest_z = std::max(segment.highest_z, p.z);
+            add_cell(segments_[static_cast<std::size_t>(label)], row, col, cloud.points[i], normals[i]);
         }
     }
     for (int s = 0; s < segment_count_; ++s) {
-        Segment& segment = segments_[static_cast<std::size_t>(s)];
-        segment.centroid /= static_cast<float>(std::max(1, segment.points));
-        if (segment.mean_normal.squaredNorm() > 0.0f) {
-            segment.mean_normal.normalize();
-        }
+        end_segment(segments_[static_cast<std::size_t>(s)]);
     }
 }
 

@@ -78,6 +78,14 @@ public:
     // something lies across it): its points take the label, `into` the
     // statistics of both, and `from` stays in the table with no points.
     void merge(int from, int into);
+    // Moves `cells` (indices into labels(), each of segment `from`) into a
+    // new segment at the end of the table (two touching parts the edges did
+    // not part); both segments' statistics are counted again. Returns the
+    // new label, or -1 when the table is full.
+    int split(int from, std::span<const std::int32_t> cells, const OrganisedCloud& cloud,
+              std::span<const SurfaceNormal> normals);
+    // The table as it stands after merges and splits.
+    std::span<const Segment> segments() const { return {segments_.data(), static_cast<std::size_t>(segment_count_)}; }
     // Of the last call: regions dropped for too few or too many points, or
     // for want of room in the segment table.
     int dropped_small() const { return dropped_small_; }
@@ -91,6 +99,10 @@ private:
     int grow(int seed, int label, const OrganisedCloud& cloud, std::span<const SurfaceNormal> normals,
              std::span<const float> intensity, const SegmentationParams& params);
     void finish_segments(const OrganisedCloud& cloud, std::span<const SurfaceNormal> normals);
+    // Segment s's statistics from its cells within rows and columns
+    // [min, max].
+    void count_segment(int s, int min_row, int max_row, int min_col, int max_col, const OrganisedCloud& cloud,
+                       std::span<const SurfaceNormal> normals);
 
     int width_;
     int height_;

@@ -52,6 +52,27 @@ constexpr double kConeSuspectRmsMm = 0.1;
 // model's by this many tolerances: its rim is where the edge marking and
 // the mixed pixels of a depth edge meet.
 constexpr double kFaceSlack = 3.0;
+// A largest face seen over as little as this share of a side is placed
+// from its true end when what lies beyond its ends says which is which:
+// samples within the band beyond an end, more than the step above (an
+// occluder) or below (the face's side, the floor) its plane, at least this
+// many and this many times the others.
+constexpr double kMinHiddenFace = 0.5;
+constexpr double kEndBandMm = 5.0;
+constexpr double kEndStepMm = 1.5;
+constexpr int kMinEndSamples = 5;
+constexpr int kEndMajority = 3;
+// The band spans this share of the face's width, clear of its corners.
+constexpr double kEndAcross = 0.8;
+// Something lies over an end when it covers at least this share of the band.
+constexpr double kEndFill = 0.25;
+// Cells searched around a segment for a band: its width at the samples'
+// pitch on the floor, and a margin.
+constexpr double kSamplePitchMm = 1.1;
+constexpr int kEndMarginCells = 3;
+// Marks on the grid while a segment's inliers are clustered.
+constexpr std::uint8_t kInlierCell = 1;
+constexpr std::uint8_t kVisitedCell = 2;
 // Fewer fits than this say too little of the sensor's noise to judge a fit by.
 constexpr std::size_t kMinFitsForNoise = 5;
 // A shaft's radius profile from a segment's samples (a stride apart): slices
@@ -175,7 +196,12 @@ PartFinder::PartFinder(int camera_width, int camera_height, const PartLibrary& l
     const auto cells = static_cast<std::size_t>(params.max_segment_points);
     sampled_points_.reserve(cells);
     sampled_normals_.reserve(cells);
+    sampled_cells_.reserve(cells);
+    split_cells_.reserve(cells);
+    split_queue_.reserve(cells);
     flags_.resize(cells);
+    split_flags_.resize(cells);
+    grid_mark_.assign(work_.points.size(), 0);
     face_points_.resize(cells);
     face_hull_.resize(cells + 1);
     // Room for the segment's own cells and as many again from its edge band.
@@ -231,6 +257,7 @@ void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedClo
                         const Eigen::Isometry3d& T_base_camera, std::int32_t also_label) {
     sampled_points_.clear();
     sampled_normals_.clear();
+    sampled_cells_.clear();
     full_points_.clear();
     const std::span<const std::int32_t> labels = segmenter_.labels();
     const int stride = params_.stride;
@@ -280,6 +307,7 @@ void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedClo
                 const cloud::SurfaceNormal& n = normals_[i];
                 sampled_points_.emplace_back(p.x, p.y, p.z);
                 sampled_normals_.emplace_back(n.x, n.y, n.z);
+                sampled_cells_.push_back(static_cast<std::int32_t>(i));
                 add_full(row, col);
             } else if (reach > 0 && labels[i] < 0 && roles_[i] == cloud::BinRole::content &&
                        borders_segment(row, col)) {
@@ -713,6 +741,96 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
     return out;
 }
 
+// Two parts touching without an edge between them (a pin lying flush
+// against a plate's side) make one segment no primitive explains. The
+// model with most of its samples as inliers, the largest connected piece
+// of them on the image grid, becomes a segment of its own when it is a
+// segment's size and leaves one (RANSAC then grid clustering: the split the
+// structured-light bin-picking literature makes with DBSCAN). Works on the
+// samples of the last gather; true when it split.
+bool PartFinder::split_touching(int s) {
+    const fit::PointSpan points(sampled_points_);
+    const fit::NormalSpan normals(sampled_normals_);
+    const int least = params_.segmentation.min_points;
+    if (static_cast<int>(points.size()) < 2 * least) {
+        return false;
+    }
+    fit::FitParams fit_params;
+    fit_params.ransac = params_.ransac;
+    fit_params.ransac.seed = 0x5eedULL ^ static_cast<std::uint64_t>(s);
+    fit_params.ransac.min_inliers = least;
+    fit_params.refine = false;
+    const std::span<std::uint8_t> flags(flags_.data(), points.size());
+    int best = 0;
+    const auto consider = [&](const auto& result) {
+        if (result.status == fit::FitStatus::ok && result.inliers > best) {
+            best = result.inliers;
+            std::copy(flags.begin(), flags.end(), split_flags_.begin());
+        }
+    };
+    consider(fitter_.fit(fit::PlaneModel{}, points, normals, fit_params, flags));
+    if (want_sphere_) {
+        fit::SphereModel model;
+        model.min_radius_mm = min_radius_;
+        model.max_radius_mm = max_radius_;
+        consider(fitter_.fit(model, points, normals, fit_params, flags));
+    }
+    if (want_cylinder_) {
+        fit::CylinderModel model;
+        model.min_radius_mm = min_radius_;
+        model.max_radius_mm = max_radius_;
+        consider(fitter_.fit(model, points, normals, fit_params, flags));
+    }
+    if (want_cone_) {
+        fit::ConeModel model;
+        model.min_half_angle_deg = cone_min_deg_;
+        model.max_half_angle_deg = cone_max_deg_;
+        consider(fitter_.fit(model, points, normals, fit_params, flags));
+    }
+    if (best < least || best > static_cast<int>(points.size()) - least) {
+        return false;
+    }
+    // The inliers' largest 4-connected piece on the grid.
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        grid_mark_[static_cast<std::size_t>(sampled_cells_[i])] = split_flags_[i] != 0 ? kInlierCell : 0;
+    }
+    split_cells_.clear();
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const std::int32_t start = sampled_cells_[i];
+        if (grid_mark_[static_cast<std::size_t>(start)] != kInlierCell) {
+            continue;
+        }
+        split_queue_.clear();
+        split_queue_.push_back(start);
+        grid_mark_[static_cast<std::size_t>(start)] = kVisitedCell;
+        for (std::size_t head = 0; head < split_queue_.size(); ++head) {
+            const std::int32_t c = split_queue_[head];
+            const int row = c / work_.width;
+            const int col = c % work_.width;
+            const std::int32_t neighbours[4] = {row > 0 ? c - work_.width : -1,
+                                                row + 1 < work_.height ? c + work_.width : -1, col > 0 ? c - 1 : -1,
+                                                col + 1 < work_.width ? c + 1 : -1};
+            for (const std::int32_t m : neighbours) {
+                if (m >= 0 && grid_mark_[static_cast<std::size_t>(m)] == kInlierCell) {
+                    grid_mark_[static_cast<std::size_t>(m)] = kVisitedCell;
+                    split_queue_.push_back(m);
+                }
+            }
+        }
+        if (split_queue_.size() > split_cells_.size()) {
+            split_cells_.swap(split_queue_);
+        }
+    }
+    for (const std::int32_t c : sampled_cells_) {
+        grid_mark_[static_cast<std::size_t>(c)] = 0;
+    }
+    const auto piece = static_cast<int>(split_cells_.size());
+    if (piece < least || piece > static_cast<int>(points.size()) - least) {
+        return false;
+    }
+    return segmenter_.split(s, split_cells_, work_, normals_) >= 0;
+}
+
 // The radius profile of a segment one cylinder fits badly, along that
 // cylinder's axis (refined by the slices' circles). Slid along each shaft of
 // the library and turned end for end, it places a shaft when the placed
@@ -884,6 +1002,88 @@ void PartFinder::join_split_faces(const cloud::OrganisedCloud& camera_cloud, con
             fits_[b] = SegmentFit{};
         }
     }
+}
+
+bool PartFinder::EndView::hidden() const {
+    return above >= kMinEndSamples && above > kEndMajority * below && above >= kEndFill * band_samples;
+}
+bool PartFinder::EndView::ends() const {
+    return below >= kMinEndSamples && below > kEndMajority * above;
+}
+
+// What lies just beyond one end of a plane segment's rectangle, along
+// `axis` from its centre: samples above the plane (something on the face
+// hides it there) or below it (the face ends: its side, the floor).
+PartFinder::EndView PartFinder::view_beyond(const cloud::Segment& segment, const SegmentFit& f,
+                                            const Eigen::Vector3d& axis, double half_length, double half_width,
+                                            double band_mm) const {
+    const Eigen::Vector3d across = f.plane.normal.cross(axis);
+    EndView view;
+    view.band_samples = band_mm * 2.0 * kEndAcross * half_width / (kSamplePitchMm * kSamplePitchMm);
+    const int margin = static_cast<int>(std::ceil(band_mm / kSamplePitchMm)) + kEndMarginCells;
+    for (int row = std::max(0, segment.min_row - margin); row <= std::min(work_.height - 1, segment.max_row + margin);
+         ++row) {
+        for (int col = std::max(0, segment.min_col - margin);
+             col <= std::min(work_.width - 1, segment.max_col + margin); ++col) {
+            const cloud::Point3f& p = work_.at(col, row);
+            if (!p.valid()) {
+                continue;
+            }
+            const Eigen::Vector3d q = Eigen::Vector3d(p.x, p.y, p.z) - f.centre;
+            const double along = q.dot(axis) - half_length;
+            if (along <= 0.0 || along > band_mm || std::abs(q.dot(across)) > kEndAcross * half_width) {
+                continue;
+            }
+            const double height = q.dot(f.plane.normal);
+            view.above += height > kEndStepMm ? 1 : 0;
+            view.below += height < -kEndStepMm ? 1 : 0;
+        }
+    }
+    return view;
+}
+
+// A box's largest face seen over less than kMinPartialFace of a side: where
+// it lies rests on which ends are the face's own. Each side of the
+// rectangle is matched to the face's (longer to either); a side seen whole
+// keeps its middle; a side seen short must show something lying over one
+// end and the face ending at the other, and the face reaches its full
+// length from that true end. Placed when exactly one matching of the sides
+// works that way.
+bool PartFinder::place_hidden_face(const cloud::Segment& segment, const SegmentFit& f, double a, double b, double tol,
+                                   Eigen::Vector3d& centre, Eigen::Vector3d& along_long) const {
+    const Eigen::Vector3d axes[2] = {f.e1, f.e2};
+    const double seen[2] = {f.length1, f.length2};
+    int placements = 0;
+    for (const int long_axis : {0, 1}) {
+        const double model[2] = {long_axis == 0 ? a : b, long_axis == 0 ? b : a};
+        Eigen::Vector3d c = f.centre;
+        bool works = true;
+        bool short_seen = false;
+        for (int e = 0; e < 2 && works; ++e) {
+            if (seen[e] > model[e] + 2.0 * tol || seen[e] < kMinHiddenFace * model[e]) {
+                works = false;
+            } else if (seen[e] < model[e] - kFaceSlack * tol) {
+                short_seen = true;
+                const double half_width = 0.5 * seen[1 - e];
+                const EndView high = view_beyond(segment, f, axes[e], 0.5 * seen[e], half_width, kEndBandMm);
+                const EndView low = view_beyond(segment, f, -axes[e], 0.5 * seen[e], half_width, kEndBandMm);
+                // From the true end, the whole side towards the hidden one.
+                if (high.hidden() && low.ends()) {
+                    c += axes[e] * (0.5 * model[e] - 0.5 * seen[e]);
+                } else if (low.hidden() && high.ends()) {
+                    c -= axes[e] * (0.5 * model[e] - 0.5 * seen[e]);
+                } else {
+                    works = false;
+                }
+            }
+        }
+        if (works && short_seen) {
+            ++placements;
+            centre = c;
+            along_long = axes[long_axis];
+        }
+    }
+    return placements == 1;
 }
 
 void PartFinder::add_detection(const Detection& detection) {
@@ -1135,13 +1335,32 @@ void PartFinder::match(int only_part) {
                         const bool i_long = shape.size[i] >= shape.size[j];
                         const double a = i_long ? shape.size[i] : shape.size[j];
                         const double b = i_long ? shape.size[j] : shape.size[i];
-                        d.T_base_part =
-                            pose_of(frame_with(k, n, i_long ? i : j, f.e1), f.centre - n * (0.5 * shape.size[k]));
-                        // With a corner hidden, where the face's centre is rests on the
-                        // edges that remain: not fixed enough to pick by.
-                        d.complete = f.rectangularity >= kCompleteRectangularity;
-                        mismatch = std::abs(f.length1 - a) + std::abs(f.length2 - b);
-                        found = true;
+                        // A plate's short side face may be a strip of its long
+                        // one with an end hidden: so taken only when neither
+                        // end shows something lying over it.
+                        double longer = 0.0;  // the long side of a longer face as wide
+                        for (int other = 0; other < 3; ++other) {
+                            const double s1 = shape.size[(other + 1) % 3];
+                            const double s2 = shape.size[(other + 2) % 3];
+                            if (other != k && std::abs(std::min(s1, s2) - b) <= tol &&
+                                std::max(s1, s2) > a + 2.0 * tol) {
+                                longer = std::max(longer, std::max(s1, s2));
+                            }
+                        }
+                        // Hidden over all the length the longer face would add.
+                        const auto hidden = [&](const Eigen::Vector3d& axis) {
+                            return view_beyond(segments_[s], f, axis, 0.5 * f.length1, 0.5 * f.length2, longer - a)
+                                .hidden();
+                        };
+                        if (longer == 0.0 || (!hidden(f.e1) && !hidden(-f.e1))) {
+                            d.T_base_part =
+                                pose_of(frame_with(k, n, i_long ? i : j, f.e1), f.centre - n * (0.5 * shape.size[k]));
+                            // With a corner hidden, where the face's centre is rests on the
+                            // edges that remain: not fixed enough to pick by.
+                            d.complete = f.rectangularity >= kCompleteRectangularity;
+                            mismatch = std::abs(f.length1 - a) + std::abs(f.length2 - b);
+                            found = true;
+                        }
                     }
                     // Part of the largest face (something lies on it).
                     const int k = shape.size[0] <= shape.size[1] && shape.size[0] <= shape.size[2] ? 0
@@ -1159,6 +1378,19 @@ void PartFinder::match(int only_part) {
                             pose_of(frame_with(k, n, i_long ? i : j, f.e1), f.centre - n * (0.5 * shape.size[k]));
                         d.complete = false;
                         mismatch = std::abs(f.length1 - a) + std::abs(f.length2 - b);
+                        found = true;
+                    }
+                    // Less of the largest face, its hidden ends told from its
+                    // true ones by what lies beyond them.
+                    Eigen::Vector3d centre;
+                    Eigen::Vector3d along_long;
+                    if (!found && f.length2 > shape.size[k] + 2.0 * tol &&
+                        place_hidden_face(segments_[s], f, a, b, tol, centre, along_long)) {
+                        const bool i_long = shape.size[i] >= shape.size[j];
+                        d.T_base_part =
+                            pose_of(frame_with(k, n, i_long ? i : j, along_long), centre - n * (0.5 * shape.size[k]));
+                        d.complete = false;
+                        mismatch = std::abs(std::max(f.length1, f.length2) - a);
                         found = true;
                     }
                 } else {
@@ -1296,6 +1528,8 @@ void PartFinder::find(const cloud::OrganisedCloud& camera_cloud, std::span<const
         segmenter_.segment(work_, normals_, roles_, white.empty() ? std::span<const float>() : white_, segmentation);
     timings_.segment_ms = ms_since(start);
 
+    // Segments found by splitting join the end of the table, and are
+    // fitted in turn.
     for (std::size_t s = 0; s < segments_.size(); ++s) {
         fits_[s] = SegmentFit{};
         if (segments_[s].points > params_.max_segment_points) {
@@ -1303,6 +1537,16 @@ void PartFinder::find(const cloud::OrganisedCloud& camera_cloud, std::span<const
         }
         gather(segments_[s], camera_cloud, T_base_camera);
         fits_[s] = fit_segment(segments_[s], 0x9e3779b97f4a7c15ULL ^ s);
+        // RANSAC's few draws can all miss on a segment that is one
+        // primitive: a second set of draws, then a split.
+        if (fits_[s].kind == FitKind::none) {
+            fits_[s] = fit_segment(segments_[s], 0xc2b2ae3d27d4eb4fULL ^ s);
+        }
+        if (fits_[s].kind == FitKind::none && split_touching(static_cast<int>(s))) {
+            segments_ = segmenter_.segments();
+            gather(segments_[s], camera_cloud, T_base_camera);
+            fits_[s] = fit_segment(segments_[s], 0x9e3779b97f4a7c15ULL ^ s);
+        }
     }
     join_split_faces(camera_cloud, T_base_camera);
     timings_.fit_ms = ms_since(start);

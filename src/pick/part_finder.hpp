@@ -185,8 +185,21 @@ private:
                 const Eigen::Isometry3d& T_base_camera, std::int32_t also_label = -1);
     SegmentFit fit_segment(const cloud::Segment& segment, std::uint64_t seed);
     bool read_profile(SegmentFit& fit, fit::Cylinder& straight);
+    bool split_touching(int segment);
     void join_split_faces(const cloud::OrganisedCloud& camera_cloud, const Eigen::Isometry3d& T_base_camera);
     void match(int only_part);
+    // Samples beyond an end of a face: above its plane, below it.
+    struct EndView {
+        int above = 0;
+        int below = 0;
+        double band_samples = 0.0;  // the band's area over a sample's
+        bool hidden() const;        // something lies over the face there
+        bool ends() const;          // the face ends there
+    };
+    EndView view_beyond(const cloud::Segment& segment, const SegmentFit& f, const Eigen::Vector3d& axis,
+                        double half_length, double half_width, double band_mm) const;
+    bool place_hidden_face(const cloud::Segment& segment, const SegmentFit& f, double a, double b, double tol,
+                           Eigen::Vector3d& centre, Eigen::Vector3d& along_long) const;
     void add_detection(const Detection& detection);
 
     const PartLibrary& library_;
@@ -205,6 +218,12 @@ private:
     // One segment's points: sampled with normals, and full resolution.
     std::vector<Eigen::Vector3f> sampled_points_;
     std::vector<Eigen::Vector3f> sampled_normals_;
+    std::vector<std::int32_t> sampled_cells_;  // their indices in the working cloud
+    // Splitting a segment: the best model's inliers, grid marks, the piece.
+    std::vector<std::uint8_t> split_flags_;
+    std::vector<std::uint8_t> grid_mark_;
+    std::vector<std::int32_t> split_cells_;
+    std::vector<std::int32_t> split_queue_;
     std::vector<Eigen::Vector3f> full_points_;
     std::vector<std::uint8_t> flags_;
     std::vector<std::uint8_t> full_flags_;

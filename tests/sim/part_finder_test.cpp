@@ -251,6 +251,27 @@ TEST(PartFinderSimulated, APlateWithAPinAcrossItIsOnePlate) {
     EXPECT_LT((plate.T_base_part.translation() - plate_origin).norm(), 1.0);
 }
 
+TEST(PartFinderSimulated, APlateHalfHiddenIsPlacedFromItsTrueEnd) {
+    // A pin across one end hides the last 16 mm of the plate's 60: its top
+    // shows 44 mm, with the pin beyond one end and the plate's side beyond
+    // the other.
+    const sim::SceneConfig scene = sim::default_scene();
+    const double floor = scene.bin.floor_centre.z();
+    Eigen::Matrix3d across;  // part z along base y
+    across << Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitY();
+    for (const double side : {1.0, -1.0}) {
+        const Eigen::Vector3d plate_origin(600.0, 10.0, floor + 4.0);
+        sim::PileResult pile;
+        pile.parts.push_back(placed(scene, "plate", 1, Eigen::Matrix3d::Identity(), plate_origin));
+        pile.parts.push_back(placed(scene, "pin", 2, across, Eigen::Vector3d(600.0 + side * 22.0, 10.0, floor + 16.0)));
+        const Found found = find_in(scene, pile);
+        ASSERT_EQ(found.count("plate"), 1u) << "pin at " << side;
+        EXPECT_EQ(found.count("pin"), 1u) << "pin at " << side;
+        const Detection& plate = found.first("plate");
+        EXPECT_LT((plate.T_base_part.translation() - plate_origin).norm(), 2.0) << "pin at " << side;
+    }
+}
+
 TEST(PartFinderSimulated, AConeOnItsSideIsOneCone) {
     // Apex and base rim on the floor, the axis rising at the half-angle; the
     // side and the slanted base each place it.
@@ -309,8 +330,9 @@ TEST(PartFinderSimulated, ABoltLyingFlatIsReadAsABolt) {
 // Random bins that each once gave a false detection or missed a part in
 // plain view: a cone laid over a pin's end, a pin placed from an eroded bolt
 // head, a second cone 8 mm along a found one's axis, a larger cylinder over a
-// lying shank's strip. Every detection now lies on a part of its model, one
-// detection per part; the lying shanks are found.
+// lying shank's strip, a plate's long side taken for its short one with an
+// end hidden, a plate two thirds hidden. Every detection now lies on a part
+// of its model, one detection per part; the parts once missed are found.
 TEST(PartFinderSimulated, BinsThatOnceFooledTheFinderAreAnsweredTruly) {
     struct Bin {
         std::uint64_t seed;
@@ -320,7 +342,8 @@ TEST(PartFinderSimulated, BinsThatOnceFooledTheFinderAreAnsweredTruly) {
 #if defined(BINLIGHT_SANITIZED)
     const std::vector<Bin> bins{{10, 16, 0}, {40, 24, 19}};
 #else
-    const std::vector<Bin> bins{{3, 19, 0}, {10, 16, 0}, {19, 17, 9}, {29, 16, 0}, {31, 17, 0}, {40, 24, 19}};
+    const std::vector<Bin> bins{{3, 19, 0},  {10, 16, 0}, {18, 20, 6},  {19, 17, 9},
+                                {29, 16, 0}, {31, 17, 0}, {40, 24, 19}, {45, 24, 0}};
 #endif
     for (const Bin& bin : bins) {
         sim::SceneConfig scene = sim::default_scene();
