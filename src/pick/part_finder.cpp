@@ -208,6 +208,7 @@ PartFinder::PartFinder(int camera_width, int camera_height, const PartLibrary& l
     const std::size_t full = 2 * cells * static_cast<std::size_t>(params.stride * params.stride);
     full_points_.reserve(full);
     full_flags_.resize(full);
+    full_across_fold_.resize(full);
     full_indices_.reserve(full);
     extent_scratch_.resize(full);
     refine_indices_.reserve(static_cast<std::size_t>(params.max_refine_points));
@@ -264,12 +265,13 @@ void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedClo
     const int reach = params_.completion_cells;
     const Eigen::Matrix3f rotation = T_base_camera.linear().cast<float>();
     const Eigen::Vector3f translation = T_base_camera.translation().cast<float>();
-    const auto add_full = [&](int row, int col) {
+    const auto add_full = [&](int row, int col, bool across_fold) {
         for (int y = row * stride; y < std::min(camera_height_, (row + 1) * stride); ++y) {
             for (int x = col * stride; x < std::min(camera_width_, (col + 1) * stride); ++x) {
                 const cloud::Point3f& q = camera_cloud.at(x, y);
                 if (q.valid() && full_points_.size() < full_points_.capacity()) {
                     full_points_.push_back(rotation * Eigen::Vector3f(q.x, q.y, q.z) + translation);
+                    full_across_fold_[full_points_.size() - 1] = across_fold ? 1 : 0;
                 }
             }
         }
@@ -278,21 +280,32 @@ void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedClo
     // cells of it. Their points join the fit's
     // full-resolution points (if they lie on the fitted shape), so a face's
     // extent is not shrunk by the edge marking.
-    // An edge cell between two segments lends its points to neither: a
-    // neighbour lying flush (two plates side by side) would widen the face.
-    const auto borders_segment = [&](int row, int col) {
+    // An edge cell between two segments facing alike lends its points to
+    // neither: a neighbour lying flush (two plates side by side) would widen
+    // the face. Across a fold (a plate's top and side) the neighbour's points
+    // lie off the face's plane and stay out anyway. They are marked, and
+    // count only for a face's extent: a curved shape's continuation would
+    // take the rim of the face beyond it (a pin's cap, a cone's base) as its
+    // own, and the rim's mixed pixels would tilt a small face.
+    const double cos_fold = std::cos(params_.segmentation.fold_angle_deg * M_PI / 180.0);
+    enum class Band { none, lent, across_fold };
+    const auto band_of = [&](int row, int col) {
         bool own = false;
+        bool fold = false;
         for (int r = std::max(0, row - reach); r <= std::min(work_.height - 1, row + reach); ++r) {
             for (int c = std::max(0, col - reach); c <= std::min(work_.width - 1, col + reach); ++c) {
                 const std::int32_t label = labels[static_cast<std::size_t>(r) * work_.width + c];
                 const bool mine = label >= 0 && (label == segment.label || label == also_label);
                 if (label >= 0 && !mine) {
-                    return false;
+                    if (segments_[static_cast<std::size_t>(label)].mean_normal.dot(segment.mean_normal) >= cos_fold) {
+                        return Band::none;
+                    }
+                    fold = true;
                 }
                 own = own || mine;
             }
         }
-        return own;
+        return !own ? Band::none : fold ? Band::across_fold : Band::lent;
     };
     for (int row = std::max(0, segment.min_row - reach); row <= std::min(work_.height - 1, segment.max_row + reach);
          ++row) {
@@ -308,10 +321,11 @@ void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedClo
                 sampled_points_.emplace_back(p.x, p.y, p.z);
                 sampled_normals_.emplace_back(n.x, n.y, n.z);
                 sampled_cells_.push_back(static_cast<std::int32_t>(i));
-                add_full(row, col);
-            } else if (reach > 0 && labels[i] < 0 && roles_[i] == cloud::BinRole::content &&
-                       borders_segment(row, col)) {
-                add_full(row, col);
+                add_full(row, col, false);
+            } else if (reach > 0 && labels[i] < 0 && roles_[i] == cloud::BinRole::content) {
+                if (const Band band = band_of(row, col); band != Band::none) {
+                    add_full(row, col, band == Band::across_fold);
+                }
             }
         }
     }
@@ -333,10 +347,11 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
 
     // The full-resolution points within the inlier distance of a shape:
     // flagged, and an evenly spread subset of them to refine with.
-    const auto take_full = [&](const auto& model, const auto& shape) {
+    const auto take_full = [&](const auto& model, const auto& shape, bool across_folds = false) {
         int count = 0;
         for (std::size_t i = 0; i < full.size(); ++i) {
-            const bool in = model.distance(shape, fit::to_double(full[i])) <= params_.ransac.distance_threshold_mm;
+            const bool in = (across_folds || full_across_fold_[i] == 0) &&
+                            model.distance(shape, fit::to_double(full[i])) <= params_.ransac.distance_threshold_mm;
             full_flags[i] = in ? 1 : 0;
             count += in ? 1 : 0;
         }
@@ -398,10 +413,10 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
     };
     // Refines on the full-resolution points, twice (the second pass on the
     // points near the refined shape); returns the inlier count.
-    const auto refine_full = [&](const auto& model, auto& shape) {
+    const auto refine_full = [&](const auto& model, auto& shape, bool across_folds = false) {
         int count = 0;
         for (int pass = 0; pass < 2; ++pass) {
-            count = take_full(model, shape);
+            count = take_full(model, shape, across_folds);
             auto refined = shape;
             if (count >= std::remove_cvref_t<decltype(model)>::kSampleSize + 1 &&
                 refiner_.refine(model, full, refine_indices_, refined, params_.refine_evaluations).ok &&
@@ -409,7 +424,7 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
                 shape = refined;
             }
         }
-        return take_full(model, shape);
+        return take_full(model, shape, across_folds);
     };
 
     // The plane's rectangle: the bounding rectangle of the inliers along
@@ -669,14 +684,25 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
     out.inlier_ratio = best_ratio;
     switch (out.kind) {
     case FitKind::plane: {
-        out.full_points = refine_full(plane_model, out.plane);
-        out.rms_mm = rms_of(plane_model, out.plane);
-        // Facing the camera side: up, out of the bin.
-        if (out.plane.normal.dot(segment.mean_normal.cast<double>()) < 0.0) {
-            out.plane.normal = -out.plane.normal;
-            out.plane.d = -out.plane.d;
+        // A box's face reaches over the fold band to its edges. A disc's rim
+        // across the fold is where a solid of revolution's side begins, and
+        // its mixed pixels tilt a small face: a disc is fitted again without.
+        const fit::Plane sampled = out.plane;
+        const auto fit_face = [&](bool across_folds) {
+            out.full_points = refine_full(plane_model, out.plane, across_folds);
+            // Facing the camera side: up, out of the bin.
+            if (out.plane.normal.dot(segment.mean_normal.cast<double>()) < 0.0) {
+                out.plane.normal = -out.plane.normal;
+                out.plane.d = -out.plane.d;
+            }
+            measure_rectangle();
+        };
+        fit_face(true);
+        if (out.rectangularity < kMinRectangularity) {
+            out.plane = sampled;
+            fit_face(false);
         }
-        measure_rectangle();
+        out.rms_mm = rms_of(plane_model, out.plane);
         break;
     }
     case FitKind::sphere:

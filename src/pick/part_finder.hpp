@@ -227,6 +227,7 @@ private:
     std::vector<Eigen::Vector3f> full_points_;
     std::vector<std::uint8_t> flags_;
     std::vector<std::uint8_t> full_flags_;
+    std::vector<std::uint8_t> full_across_fold_;  // lent from an edge band across a fold
     std::vector<std::uint32_t> refine_indices_;
     std::vector<std::uint32_t> full_indices_;
     std::vector<double> extent_scratch_;
