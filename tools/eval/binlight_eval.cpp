@@ -124,7 +124,7 @@ void print_segment(const pick::PartFinder& finder, int segment, int points, cons
     std::fprintf(stderr, "\n");
 }
 
-// For each segment, how many of its samples lie on each truth part (-1:
+// For each segment, how many of its samples lie on each truth part (0:
 // the bin).
 std::map<int, std::map<int, int>> segment_truth(const pick::PartFinder& finder, const sim::SimWorld& world) {
     const sim::SurfaceMap& surface = world.surface();
