@@ -259,7 +259,12 @@ TEST(PartFinderSimulated, APlateHalfHiddenIsPlacedFromItsTrueEnd) {
     const double floor = scene.bin.floor_centre.z();
     Eigen::Matrix3d across;  // part z along base y
     across << Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitY();
-    for (const double side : {1.0, -1.0}) {
+#if defined(BINLIGHT_SANITIZED)
+    const std::vector<double> sides{1.0};
+#else
+    const std::vector<double> sides{1.0, -1.0};
+#endif
+    for (const double side : sides) {
         const Eigen::Vector3d plate_origin(600.0, 10.0, floor + 4.0);
         sim::PileResult pile;
         pile.parts.push_back(placed(scene, "plate", 1, Eigen::Matrix3d::Identity(), plate_origin));
@@ -278,7 +283,12 @@ TEST(PartFinderSimulated, AConeOnItsSideIsOneCone) {
     const sim::SceneConfig scene = sim::default_scene();
     const double floor = scene.bin.floor_centre.z();
     const double half_angle = std::atan2(15.0, 30.0);
-    for (const double yaw_deg : {0.0, 70.0, 150.0}) {
+#if defined(BINLIGHT_SANITIZED)
+    const std::vector<double> yaws{70.0};
+#else
+    const std::vector<double> yaws{0.0, 70.0, 150.0};
+#endif
+    for (const double yaw_deg : yaws) {
         const double yaw = yaw_deg * M_PI / 180.0;
         const Eigen::Vector3d to_base(std::cos(half_angle) * std::cos(yaw), std::cos(half_angle) * std::sin(yaw),
                                       std::sin(half_angle));
@@ -304,7 +314,12 @@ TEST(PartFinderSimulated, ABoltLyingFlatIsReadAsABolt) {
     // larger cylinder with its axis further off fits nearly as well.
     const sim::SceneConfig scene = sim::default_scene();
     const double floor = scene.bin.floor_centre.z();
-    for (const double yaw_deg : {10.0, 100.0}) {
+#if defined(BINLIGHT_SANITIZED)
+    const std::vector<double> yaws{10.0};
+#else
+    const std::vector<double> yaws{10.0, 100.0};
+#endif
+    for (const double yaw_deg : yaws) {
         // Resting on the head's rim and the shank's tip, the axis rises
         // 3.5 mm over the 40 mm shank towards the head (part +z).
         const double yaw = yaw_deg * M_PI / 180.0;
