@@ -331,6 +331,29 @@ void PartFinder::gather(const cloud::Segment& segment, const cloud::OrganisedClo
     }
 }
 
+// The curved models within the radius and angle ranges the library's parts
+// can produce.
+fit::SphereModel PartFinder::library_sphere() const {
+    fit::SphereModel model;
+    model.min_radius_mm = min_radius_;
+    model.max_radius_mm = max_radius_;
+    return model;
+}
+
+fit::CylinderModel PartFinder::library_cylinder() const {
+    fit::CylinderModel model;
+    model.min_radius_mm = min_radius_;
+    model.max_radius_mm = max_radius_;
+    return model;
+}
+
+fit::ConeModel PartFinder::library_cone() const {
+    fit::ConeModel model;
+    model.min_half_angle_deg = cone_min_deg_;
+    model.max_half_angle_deg = cone_max_deg_;
+    return model;
+}
+
 SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t seed) {
     SegmentFit out;
     const fit::PointSpan points(sampled_points_);
@@ -641,15 +664,9 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         return true;
     };
     const fit::PlaneModel plane_model;
-    fit::SphereModel sphere_model;
-    sphere_model.min_radius_mm = min_radius_;
-    sphere_model.max_radius_mm = max_radius_;
-    fit::CylinderModel cylinder_model;
-    cylinder_model.min_radius_mm = min_radius_;
-    cylinder_model.max_radius_mm = max_radius_;
-    fit::ConeModel cone_model;
-    cone_model.min_half_angle_deg = cone_min_deg_;
-    cone_model.max_half_angle_deg = cone_max_deg_;
+    const fit::SphereModel sphere_model = library_sphere();
+    const fit::CylinderModel cylinder_model = library_cylinder();
+    const fit::ConeModel cone_model = library_cone();
 
     // A plane first: most of a bin's faces are flat, and a clearly flat
     // segment needs no other model.
@@ -796,22 +813,13 @@ bool PartFinder::split_touching(int s) {
     };
     consider(fitter_.fit(fit::PlaneModel{}, points, normals, fit_params, flags));
     if (want_sphere_) {
-        fit::SphereModel model;
-        model.min_radius_mm = min_radius_;
-        model.max_radius_mm = max_radius_;
-        consider(fitter_.fit(model, points, normals, fit_params, flags));
+        consider(fitter_.fit(library_sphere(), points, normals, fit_params, flags));
     }
     if (want_cylinder_) {
-        fit::CylinderModel model;
-        model.min_radius_mm = min_radius_;
-        model.max_radius_mm = max_radius_;
-        consider(fitter_.fit(model, points, normals, fit_params, flags));
+        consider(fitter_.fit(library_cylinder(), points, normals, fit_params, flags));
     }
     if (want_cone_) {
-        fit::ConeModel model;
-        model.min_half_angle_deg = cone_min_deg_;
-        model.max_half_angle_deg = cone_max_deg_;
-        consider(fitter_.fit(model, points, normals, fit_params, flags));
+        consider(fitter_.fit(library_cone(), points, normals, fit_params, flags));
     }
     if (best < least || best > static_cast<int>(points.size()) - least) {
         return false;

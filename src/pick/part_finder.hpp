@@ -183,6 +183,9 @@ private:
     // The segment's points, and those of segment `also_label` with them.
     void gather(const cloud::Segment& segment, const cloud::OrganisedCloud& camera_cloud,
                 const Eigen::Isometry3d& T_base_camera, std::int32_t also_label = -1);
+    fit::SphereModel library_sphere() const;
+    fit::CylinderModel library_cylinder() const;
+    fit::ConeModel library_cone() const;
     SegmentFit fit_segment(const cloud::Segment& segment, std::uint64_t seed);
     bool read_profile(SegmentFit& fit, fit::Cylinder& straight);
     bool split_touching(int segment);
