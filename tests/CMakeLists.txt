@@ -35,6 +35,7 @@ binlight_test(cloud_test SOURCES cloud/normals_test.cpp cloud/outliers_test.cpp 
 binlight_test(fit_test
               SOURCES fit/models_test.cpp fit/ransac_test.cpp fit/fitter_test.cpp fit/cylinder_bias_test.cpp
                       fit/allocation_test.cpp fit/rotational_test.cpp fit/surface_test.cpp fit/least_squares_test.cpp
+                      fit/extent_test.cpp
                       support/allocation_counter.cpp
                       support/malloc_counter.cpp
               LIBS binlight_fit LABELS unit PREFIX fit.)

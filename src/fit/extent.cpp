@@ -6,10 +6,11 @@ namespace binlight::fit {
 
 namespace {
 
-// The connected run of heights axis . (p - origin) around their median.
+// The connected run of heights axis . (p - origin) around their median, less
+// `trim` of its points at either end.
 bool axial_run(const Eigen::Vector3d& origin, const Eigen::Vector3d& axis, PointSpan points,
-               std::span<const std::uint32_t> indices, std::span<double> scratch, double max_gap_mm, double& lowest,
-               double& highest) {
+               std::span<const std::uint32_t> indices, std::span<double> scratch, double max_gap_mm, double trim,
+               double& lowest, double& highest) {
     const std::size_t n = std::min(indices.size(), scratch.size());
     if (n == 0) {
         return false;
@@ -27,18 +28,19 @@ bool axial_run(const Eigen::Vector3d& origin, const Eigen::Vector3d& axis, Point
     while (bottom > 0 && h[bottom] - h[bottom - 1] <= max_gap_mm) {
         --bottom;
     }
-    lowest = h[bottom];
-    highest = h[top];
+    const auto trimmed = static_cast<std::size_t>(static_cast<double>(top - bottom + 1) * trim);
+    lowest = h[bottom + trimmed];
+    highest = h[top - trimmed];
     return true;
 }
 
 }  // namespace
 
 void measure_extent(Cylinder& shape, PointSpan points, std::span<const std::uint32_t> indices,
-                    std::span<double> scratch, double max_gap_mm) {
+                    std::span<double> scratch, double max_gap_mm, double trim) {
     double lowest = 0.0;
     double highest = 0.0;
-    if (axial_run(shape.point, shape.axis, points, indices, scratch, max_gap_mm, lowest, highest)) {
+    if (axial_run(shape.point, shape.axis, points, indices, scratch, max_gap_mm, trim, lowest, highest)) {
         shape.point += shape.axis * (0.5 * (lowest + highest));
         shape.length = highest - lowest;
     }
@@ -48,7 +50,7 @@ void measure_extent(Cone& shape, PointSpan points, std::span<const std::uint32_t
                     double max_gap_mm) {
     double lowest = 0.0;
     double highest = 0.0;
-    if (axial_run(shape.apex, shape.axis, points, indices, scratch, max_gap_mm, lowest, highest)) {
+    if (axial_run(shape.apex, shape.axis, points, indices, scratch, max_gap_mm, 0.0, lowest, highest)) {
         shape.near_mm = lowest;
         shape.far_mm = highest;
     }

@@ -401,29 +401,6 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
         }
         return count > 0 ? std::sqrt(sum / count) : std::numeric_limits<double>::infinity();
     };
-    // Where along its axis a cylinder's inliers lie, the outermost half
-    // percent at either end left out (mixed pixels beyond an end lie on the
-    // surface's continuation); the point moves to the middle.
-    const auto trimmed_extent = [&](fit::Cylinder& c) {
-        std::size_t count = 0;
-        for (std::size_t i = 0; i < full.size(); ++i) {
-            if (full_flags[i] != 0) {
-                extent_scratch_[count++] = c.axis.dot(fit::to_double(full[i]) - c.point);
-            }
-        }
-        if (count < 2) {
-            return;
-        }
-        const auto begin = extent_scratch_.begin();
-        const auto low = static_cast<std::ptrdiff_t>(count * kExtentTrim);
-        const auto high = static_cast<std::ptrdiff_t>(count - 1) - low;
-        std::nth_element(begin, begin + low, begin + static_cast<std::ptrdiff_t>(count));
-        const double lo = extent_scratch_[static_cast<std::size_t>(low)];
-        std::nth_element(begin, begin + high, begin + static_cast<std::ptrdiff_t>(count));
-        const double hi = extent_scratch_[static_cast<std::size_t>(high)];
-        c.point += c.axis * (0.5 * (lo + hi));
-        c.length = hi - lo;
-    };
     // Every full-resolution inlier, for the extent along an axis.
     const auto flagged_indices = [&]() {
         full_indices_.clear();
@@ -433,6 +410,12 @@ SegmentFit PartFinder::fit_segment(const cloud::Segment& segment, std::uint64_t 
             }
         }
         return std::span<const std::uint32_t>(full_indices_);
+    };
+    // Where along its axis a cylinder's inliers lie: their run around the
+    // median (a neighbour's stray piece beyond a gap does not lengthen it),
+    // the outermost half percent at either end left out.
+    const auto trimmed_extent = [&](fit::Cylinder& c) {
+        fit::measure_extent(c, full, flagged_indices(), extent_scratch_, kExtentGapMm, kExtentTrim);
     };
     // Refines on the full-resolution points, twice (the second pass on the
     // points near the refined shape); returns the inlier count.

@@ -357,7 +357,7 @@ TEST(PartFinderSimulated, BinsThatOnceFooledTheFinderAreAnsweredTruly) {
 #if defined(BINLIGHT_SANITIZED)
     const std::vector<Bin> bins{{10, 16, 0}, {40, 24, 19}};
 #else
-    const std::vector<Bin> bins{{3, 19, 0},  {10, 16, 0}, {18, 20, 6},  {19, 17, 9},
+    const std::vector<Bin> bins{{2, 22, 6},  {3, 19, 0},  {10, 16, 0},  {18, 20, 6}, {19, 17, 9},
                                 {29, 16, 0}, {31, 17, 0}, {40, 24, 19}, {45, 24, 0}};
 #endif
     for (const Bin& bin : bins) {
