@@ -49,6 +49,16 @@ TEST(Extent, APieceBeyondAGapDoesNotLengthenACylinder) {
     EXPECT_NEAR(c.point.x(), 10.0, 1e-9);
 }
 
+TEST(Extent, AStrayFarAlongTheAxisIsLeftOut) {
+    // Heights spread over more than a metre are measured by sorting.
+    std::vector<Eigen::Vector3f> points;
+    add_ring_heights(points, -20.0, 20.0, 0.5);
+    add_ring_heights(points, 1500.0, 1500.0, 1.0);
+    const Cylinder c = measured(points, 2.0, 0.0);
+    EXPECT_NEAR(c.length, 40.0, 1e-4);
+    EXPECT_NEAR(c.point.z(), 30.0, 1e-4);
+}
+
 TEST(Extent, AGapWithinTheLimitIsBridged) {
     std::vector<Eigen::Vector3f> points;
     add_ring_heights(points, -20.0, -1.0, 0.5);
