@@ -1,5 +1,6 @@
 #include "drivers/sim/sim_scan.hpp"
 
+#include <memory>
 #include <span>
 #include <stdexcept>
 
@@ -8,6 +9,24 @@
 #include "light/triangulator.hpp"
 
 namespace binlight::sim {
+namespace {
+
+// A triangulator's per-pixel tables take longer to build than a burst to
+// decode; the scans of one rig (every bin of an evaluation) share them.
+const light::Triangulator& triangulator_for(const geom::RigCalibration& rig) {
+    thread_local std::unique_ptr<light::Triangulator> cached;
+    const auto same = [&rig](const geom::RigCalibration& other) {
+        return other.camera == rig.camera && other.projector == rig.projector &&
+               other.T_camera_projector.matrix() == rig.T_camera_projector.matrix() &&
+               other.T_base_camera.matrix() == rig.T_base_camera.matrix();
+    };
+    if (!cached || !same(cached->rig())) {
+        cached = std::make_unique<light::Triangulator>(rig);
+    }
+    return *cached;
+}
+
+}  // namespace
 
 light::PatternSetSpec precise_pattern_set() {
     light::PatternSetSpec set;
@@ -59,10 +78,10 @@ SimScan scan_simulated(const SimWorld& world, const light::PatternSetSpec& set) 
         }
     }
     scan.camera_cloud = cloud::OrganisedCloud(surface.width, surface.height);
-    const light::Triangulator triangulator(world.rig());
-    triangulator.triangulate(projector_x, projector_y,
-                             set.columns ? light::TriangulationMethod::column : light::TriangulationMethod::row,
-                             scan.camera_cloud);
+    triangulator_for(world.rig())
+        .triangulate(projector_x, projector_y,
+                     set.columns ? light::TriangulationMethod::column : light::TriangulationMethod::row,
+                     scan.camera_cloud);
     scan.valid_points = static_cast<int>(scan.camera_cloud.valid_count());
     return scan;
 }

@@ -23,6 +23,8 @@ struct LensModel {
     double p2 = 0.0;
     double k3 = 0.0;
 
+    bool operator==(const LensModel&) const = default;
+
     bool has_distortion() const { return k1 != 0.0 || k2 != 0.0 || p1 != 0.0 || p2 != 0.0 || k3 != 0.0; }
 
     // Ideal normalised image coordinates (x/z, y/z) to distorted ones.
