@@ -11,9 +11,9 @@ namespace {
 // one bin, and each bin keeps its lowest and highest: the gaps between
 // neighbouring bins are then exact, with no sort.
 struct HeightBin {
-    std::size_t count = 0;
-    double lowest = 0.0;
-    double highest = 0.0;
+    std::size_t count;
+    double lowest;
+    double highest;
 };
 constexpr std::size_t kMaxBins = 2048;
 constexpr double kBinsPerGap = 4.0;
@@ -28,7 +28,8 @@ bool run_by_bins(std::span<const double> h, double max_gap_mm, double& lowest, d
         return false;
     }
     const auto bins = static_cast<std::size_t>(span / width) + 1;
-    std::array<HeightBin, kMaxBins> bin;
+    std::array<HeightBin, kMaxBins> bin;  // only the first `bins` are used: only they are cleared
+    std::fill_n(bin.begin(), bins, HeightBin{0, 0.0, 0.0});
     for (const double v : h) {
         HeightBin& b = bin[std::min(bins - 1, static_cast<std::size_t>((v - *min_it) / width))];
         b.lowest = b.count == 0 ? v : std::min(b.lowest, v);

@@ -18,8 +18,8 @@ namespace binlight::fit {
 // `scratch` holds one double per index. The cylinder's point moves to the
 // middle of the extent and gets its length; the cone gets its near and far
 // ends (from the apex). Planes and spheres have no axis: nothing changes.
-// `trim` leaves that share of the run's points out at either end (mixed
-// pixels beyond an end lie on the surface's continuation).
+// `trim` (under 0.5) leaves that share of the run's points out at either
+// end (mixed pixels beyond an end lie on the surface's continuation).
 void measure_extent(Cylinder& shape, PointSpan points, std::span<const std::uint32_t> indices,
                     std::span<double> scratch, double max_gap_mm, double trim = 0.0);
 void measure_extent(Cone& shape, PointSpan points, std::span<const std::uint32_t> indices, std::span<double> scratch,

@@ -25,15 +25,20 @@ void add_ring_heights(std::vector<Eigen::Vector3f>& points, double from, double 
     }
 }
 
+// Every point's index, and the scratch measure_extent needs for them.
+struct Inputs {
+    explicit Inputs(std::size_t n) : indices(n), scratch(n) { std::iota(indices.begin(), indices.end(), 0U); }
+    std::vector<std::uint32_t> indices;
+    std::vector<double> scratch;
+};
+
 Cylinder measured(const std::vector<Eigen::Vector3f>& points, double max_gap_mm, double trim) {
-    std::vector<std::uint32_t> indices(points.size());
-    std::iota(indices.begin(), indices.end(), 0U);
-    std::vector<double> scratch(points.size());
+    Inputs in(points.size());
     Cylinder c;
     c.point = {10.0, 20.0, 0.0};
     c.axis = Eigen::Vector3d::UnitZ();
     c.radius = 6.0;
-    measure_extent(c, points, indices, scratch, max_gap_mm, trim);
+    measure_extent(c, points, in.indices, in.scratch, max_gap_mm, trim);
     return c;
 }
 
@@ -82,13 +87,11 @@ TEST(Extent, AConeGetsItsNearAndFarEndsFromTheApex) {
     std::vector<Eigen::Vector3f> points;
     add_ring_heights(points, 5.0, 25.0, 0.5);
     add_ring_heights(points, 40.0, 42.0, 0.5);  // a stray piece far beyond
-    std::vector<std::uint32_t> indices(points.size());
-    std::iota(indices.begin(), indices.end(), 0U);
-    std::vector<double> scratch(points.size());
+    Inputs in(points.size());
     Cone cone;
     cone.apex = {10.0, 20.0, 30.0};
     cone.axis = Eigen::Vector3d::UnitZ();
-    measure_extent(cone, points, indices, scratch, 2.0);
+    measure_extent(cone, points, in.indices, in.scratch, 2.0);
     EXPECT_NEAR(cone.near_mm, 5.0, 1e-4);
     EXPECT_NEAR(cone.far_mm, 25.0, 1e-4);
 }
