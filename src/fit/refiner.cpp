@@ -183,9 +183,17 @@ Eigen::Vector3d centroid(PointSpan points, std::span<const std::uint32_t> indice
     return sum / static_cast<double>(indices.size());
 }
 
+// Stopping a millionth from the optimum: with m residuals of noise sigma, a
+// relative cost step of 1e-6 leaves a parameter sqrt(1e-6 m) ~ 0.03 of its
+// own standard error from it (m ~ 1000). Tighter bounds only spend further
+// LM passes on digits the noise has already made meaningless.
+constexpr double kRelativeTolerance = 1e-6;
+
 template <typename Problem>
 RefineReport minimise(const Problem& problem, typename Problem::Vector& x, int max_evaluations) {
-    const LeastSquaresReport solved = solve_least_squares(problem, x, {.max_evaluations = max_evaluations});
+    const LeastSquaresReport solved = solve_least_squares(
+        problem, x,
+        {.max_evaluations = max_evaluations, .x_tolerance = kRelativeTolerance, .cost_tolerance = kRelativeTolerance});
     return {.ok = solved.ok, .iterations = solved.iterations};
 }
 
