@@ -50,6 +50,8 @@ binlight_test(decode_command_test SOURCES sim/decode_command_test.cpp
               LIBS binlight_cli_commands binlight_sim binlight_util nlohmann_json::nlohmann_json opencv_core
                    opencv_imgcodecs
               LABELS sim)
+binlight_test(process_command_test SOURCES sim/process_command_test.cpp
+              LIBS binlight_cli_commands binlight_sim binlight_util nlohmann_json::nlohmann_json LABELS sim)
 # Real captures from ../shared/data; each test skips, saying so, without them.
 binlight_test(real_data_test SOURCES real/real_data_test.cpp
               LIBS binlight_cli_commands binlight_capture opencv_core opencv_imgcodecs opencv_structured_light

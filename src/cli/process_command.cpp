@@ -4,8 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <ostream>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -141,6 +143,56 @@ void draw_picture(const fs::path& file, const StripeScan& scan, const pick::Part
     }
 }
 
+// A capture coded by stripes alone (no phase shift) measures depth in steps
+// of one stripe. Where a step is coarser than the finder's inlier distance no
+// primitive fits the staircase and parts go unfound: the technician is told
+// why, rather than left with an empty pick list. The step is that of a
+// rectified pair at the cloud's median depth, z^2 stripe / (f b).
+std::optional<std::string> coarse_depth_warning(const std::vector<light::PatternSpec>& sequence,
+                                                const geom::RigCalibration& rig, const std::vector<float>& depth,
+                                                double inlier_mm) {
+    int stripe_px = 0;
+    bool columns = false;
+    for (const light::PatternSpec& spec : sequence) {
+        if (spec.kind == light::PatternKind::phase || spec.kind == light::PatternKind::line) {
+            return std::nullopt;
+        }
+        if (spec.kind == light::PatternKind::gray) {
+            columns = columns || spec.axis == light::Axis::x;
+            stripe_px = stripe_px == 0 ? spec.stripe_px : std::min(stripe_px, spec.stripe_px);
+        }
+    }
+    std::vector<float> seen;
+    for (std::size_t i = 0; i < depth.size(); i += 16) {
+        if (std::isfinite(depth[i])) {
+            seen.push_back(depth[i]);
+        }
+    }
+    if (stripe_px == 0 || seen.empty()) {
+        return std::nullopt;
+    }
+    const auto middle = seen.begin() + static_cast<std::ptrdiff_t>(seen.size() / 2);
+    std::nth_element(seen.begin(), middle, seen.end());
+    const double z = *middle;
+    const Eigen::Vector3d baseline = rig.T_camera_projector.translation();
+    const double across = std::abs(columns ? baseline.x() : baseline.y());
+    const double focal = columns ? rig.projector.fx : rig.projector.fy;
+    if (!(across > 0.0)) {
+        return std::nullopt;
+    }
+    const double step_mm = z * z * stripe_px / (focal * across);
+    if (step_mm <= inlier_mm) {
+        return std::nullopt;
+    }
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "this capture is coded by stripes alone: at %.0f mm one stripe (%d projector px) is %.1f mm of "
+                  "depth, coarser than finder.inlier_mm = %.2f mm, so most parts cannot be fitted; capture with a "
+                  "phase shift (patterns.codec = \"gray+phase\")",
+                  z, stripe_px, step_mm, inlier_mm);
+    return std::string(text);
+}
+
 }  // namespace
 
 int run_process(const ProcessCommandOptions& options, std::ostream& out, std::ostream& err) {
@@ -177,6 +229,12 @@ int run_process(const ProcessCommandOptions& options, std::ostream& out, std::os
 
         nlohmann::json document;
         document["capture"] = manifest_file.string();
+        document["warnings"] = nlohmann::json::array();
+        if (const auto coarse =
+                coarse_depth_warning(sequence, *scan.rig, scan.depth, config.finder.ransac.distance_threshold_mm)) {
+            document["warnings"].push_back(*coarse);
+            err << "warning: " << *coarse << "\n";
+        }
         document["detections"] = nlohmann::json::array();
         for (const pick::Detection& d : finder.detections()) {
             const pick::PartModel& part = parts.parts[static_cast<std::size_t>(d.part)];
