@@ -3,7 +3,7 @@
 //   binlight decode CAPTURE --out DIR [--json] [--method auto|column|row|both|linear]
 //                   [--shadow-threshold N] [--bit-threshold N] [--min-modulation N]
 //                   [--line-threshold N] [--line-fraction F] [--line-max-run N]
-//   binlight process CAPTURE [--config FILE] [--part NAME] [--json] [--png OUT.png]
+//   binlight process CAPTURE [--config FILE] [--part NAME] [--json] [--png OUT.png] [--out DIR]
 //   binlight status [--json] | watch | scan | next | save | dump | record | io | replay | metrics  [--socket PATH]
 //   binlight config check FILE [--set section.key=value ...]
 //   binlight patterns CONFIG --out DIR [--width W --height H] [--set section.key=value ...]
@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
     process_command->add_option("--part", process.part, "look for this part model only (name or number)");
     process_command->add_flag("--json", process.json, "print the detections, picks and timings as JSON");
     process_command->add_option("--png", process.png, "also draw what was found onto the white frame");
+    process_command->add_option("--out", process.out, "also write what binlight decode writes into this folder");
 
     binlight::cli::DiagnosticOptions diagnostic;
     const auto add_socket = [&diagnostic](CLI::App* command) {

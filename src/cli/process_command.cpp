@@ -217,6 +217,9 @@ int run_process(const ProcessCommandOptions& options, std::ostream& out, std::os
                                         ": names no calibration; finding parts needs the cloud in the base frame");
         }
         const StripeScan scan = decode_stripe_capture(manifest_file, manifest, sequence, {});
+        if (!options.out.empty()) {
+            write_decoded_products(scan, options.out);
+        }
         // Set up once per cell, not part of a scan.
         pick::PartFinder finder(manifest.camera_width, manifest.camera_height, parts, config.finder);
         pick::PickPlanner planner(parts, grippers, finder.working_cloud().points.size());

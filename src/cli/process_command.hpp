@@ -1,5 +1,5 @@
 #pragma once
-// `binlight process CAPTURE [--config FILE] [--part NAME] [--json] [--png OUT.png]`:
+// `binlight process CAPTURE [--config FILE] [--part NAME] [--json] [--png OUT.png] [--out DIR]`:
 // the whole offline chain on one capture, decode -> cloud -> parts ->
 // ordered picks, printed as one JSON document (docs/finding-parts.md gives
 // its shape), and optionally a picture of what was found for a person.
@@ -16,6 +16,7 @@ struct ProcessCommandOptions {
     std::string part;               // a part name or number; empty: every part model
     bool json = false;
     std::filesystem::path png;  // empty: no picture
+    std::filesystem::path out;  // not empty: also the decoded products `binlight decode` writes
 };
 
 // Returns the process exit status: 0 done, 2 bad input (the message says

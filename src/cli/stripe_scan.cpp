@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 #include <span>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
+#include "capture/ply.hpp"
 #include "light/phase_decoder.hpp"
 #include "light/triangulator.hpp"
 
@@ -129,6 +133,40 @@ StripeScan decode_stripe_capture(const fs::path& manifest_file, const capture::M
         }
     }
     return scan;
+}
+
+DecodedProducts write_decoded_products(const StripeScan& scan, const fs::path& out) {
+    const int width = scan.manifest.camera_width;
+    const int height = scan.manifest.camera_height;
+    const std::size_t pixels = static_cast<std::size_t>(width) * height;
+    // OpenCV's headers take non-const data; nothing below writes to it.
+    const auto image = [&](const std::vector<float>& values) {
+        return cv::Mat(height, width, CV_32F, const_cast<float*>(values.data()));
+    };
+    DecodedProducts products;
+    fs::create_directories(out);
+    capture::write_float_tiff(out / "projector_x.tiff", image(scan.projector_x));
+    capture::write_float_tiff(out / "projector_y.tiff", image(scan.projector_y));
+    cv::Mat mask(height, width, CV_8U);
+    for (std::size_t i = 0; i < pixels; ++i) {
+        const int s = static_cast<int>(scan.status[i]);
+        ++products.status_counts[static_cast<std::size_t>(s)];
+        mask.data[i] = s == 0 ? 255 : 0;
+    }
+    if (!cv::imwrite((out / "mask.png").string(), mask)) {
+        throw capture::CaptureError((out / "mask.png").string() + ": cannot write");
+    }
+    if (scan.rig) {
+        capture::write_float_tiff(out / "depth.tiff", image(scan.depth));
+        capture::write_depth_preview(out / "depth.png", image(scan.depth));
+        std::vector<std::uint8_t> grey;
+        grey.reserve(scan.white.size());
+        for (const float value : scan.white) {
+            grey.push_back(static_cast<std::uint8_t>(std::clamp(std::lround(value * 255.0f), 0L, 255L)));
+        }
+        products.points = capture::write_ply(out / "cloud.ply", scan.camera_cloud, grey);
+    }
+    return products;
 }
 
 }  // namespace binlight::cli

@@ -4,6 +4,8 @@
 // the frames read, folded and finished, and, with a calibration, the
 // camera-frame cloud. Timings cover the decoding only, not the file reads.
 
+#include <array>
+#include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -48,5 +50,15 @@ std::filesystem::path manifest_of(const std::filesystem::path& capture);
 // capture::CaptureError or std::invalid_argument with the reason.
 StripeScan decode_stripe_capture(const std::filesystem::path& manifest_file, const capture::Manifest& manifest,
                                  const std::vector<light::PatternSpec>& sequence, const StripeScanOptions& options);
+
+// What `binlight decode` writes of a decoded capture into `out` (created if
+// need be): projector_x.tiff, projector_y.tiff and mask.png, and with a
+// calibration depth.tiff, depth.png and cloud.ply. Throws
+// capture::CaptureError when a file cannot be written.
+struct DecodedProducts {
+    std::array<int, 5> status_counts{};  // pixels per light::PixelStatus
+    std::size_t points = 0;              // in cloud.ply
+};
+DecodedProducts write_decoded_products(const StripeScan& scan, const std::filesystem::path& out);
 
 }  // namespace binlight::cli

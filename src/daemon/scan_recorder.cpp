@@ -16,7 +16,6 @@
 #include <opencv2/core.hpp>
 
 #include "capture/capture.hpp"
-#include "cli/decode_command.hpp"
 #include "cli/process_command.hpp"
 #include "protocol/request.hpp"
 
@@ -231,19 +230,13 @@ void ScanRecorder::write(const Job& job, bool products) {
         }
 
         // What a person looks at: the frames decoded, and the parts found,
-        // by the same code the offline tools run.
-        std::ostringstream out;
+        // by the same code the offline tools run (one decode for both).
         std::ostringstream err;
-        cli::DecodeCommandOptions decode;
-        decode.capture = folder;
-        decode.out = folder / "decoded";
-        if (cli::run_decode(decode, out, err) != 0) {
-            throw std::runtime_error("decode: " + err.str());
-        }
         cli::ProcessCommandOptions process;
         process.capture = folder;
         process.config = setup_.config;
         process.json = true;
+        process.out = folder / "decoded";
         std::ostringstream detections;
         if (cli::run_process(process, detections, err) != 0) {
             throw std::runtime_error("process: " + err.str());

@@ -1,6 +1,7 @@
 // `binlight process` end to end on simulated captures: the JSON document
 // every accuracy check reads, held against the capture's truth; the warning
-// for a capture too coarse to fit parts in; clear errors for bad input.
+// for a capture too coarse to fit parts in; the decoded products beside it;
+// clear errors for bad input.
 
 #include "cli/process_command.hpp"
 
@@ -18,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/decode_command.hpp"
 #include "drivers/sim/sim_capture.hpp"
 #include "drivers/sim/world.hpp"
 #include "util/config_reader.hpp"
@@ -51,11 +53,12 @@ struct CommandRun {
     std::string err;
 };
 
-CommandRun process(const fs::path& capture, const std::string& part = {}) {
+CommandRun process(const fs::path& capture, const std::string& part = {}, const fs::path& decoded = {}) {
     ProcessCommandOptions options;
     options.capture = capture;
     options.config = cell_config();
     options.part = part;
+    options.out = decoded;
     options.json = true;
     std::ostringstream out;
     std::ostringstream err;
@@ -149,6 +152,37 @@ TEST(ProcessCommand, WarnsWhenStripesAloneAreTooCoarseToFitParts) {
     EXPECT_NE(warning.find("finder.inlier_mm = 0.50 mm"), std::string::npos) << warning;
     EXPECT_NE(warning.find("gray+phase"), std::string::npos) << warning;
     EXPECT_NE(run.err.find("warning: " + warning), std::string::npos) << run.err;
+    fs::remove_all(capture);
+}
+
+std::string file_bytes(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    return bytes.str();
+}
+
+// --out: the decoded products of the same decode, byte for byte what
+// `binlight decode` writes.
+TEST(ProcessCommand, WritesTheDecodedProductsOfItsOwnDecode) {
+    const fs::path capture = capture_of(
+        "out", {"camera.width=320", "camera.height=256", "camera.fx=600", "camera.fy=600", "projector.width=256",
+                "projector.height=192", "projector.fx=450", "projector.fy=450", "pile.count=3"});
+    const fs::path by_process = capture / "by-process";
+    const fs::path by_decode = capture / "by-decode";
+    const CommandRun run = process(capture, {}, by_process);
+    ASSERT_EQ(run.status, 0) << run.err;
+    DecodeCommandOptions decode;
+    decode.capture = capture;
+    decode.out = by_decode;
+    std::ostringstream ignored;
+    std::ostringstream error;
+    ASSERT_EQ(run_decode(decode, ignored, error), 0) << error.str();
+    for (const char* file :
+         {"projector_x.tiff", "projector_y.tiff", "mask.png", "depth.tiff", "depth.png", "cloud.ply"}) {
+        ASSERT_TRUE(fs::is_regular_file(by_process / file)) << file;
+        EXPECT_EQ(file_bytes(by_process / file), file_bytes(by_decode / file)) << file;
+    }
     fs::remove_all(capture);
 }
 
