@@ -35,6 +35,14 @@ fs::path cell_config() {
     return fs::path(root != nullptr ? root : ".") / "firmware_config/sim-cell.toml";
 }
 
+// A quarter-size rig: captures the tests that need no full-size cloud write fast.
+std::vector<std::string> quarter_size(std::vector<std::string> scene) {
+    scene.insert(scene.begin(),
+                 {"camera.width=320", "camera.height=256", "camera.fx=600", "camera.fy=600", "projector.width=256",
+                  "projector.height=192", "projector.fx=450", "projector.fy=450"});
+    return scene;
+}
+
 fs::path capture_of(const std::string& name, const std::vector<std::string>& assignments) {
     toml::table document;
     for (const std::string& assignment : assignments) {
@@ -139,10 +147,7 @@ TEST(ProcessCommand, FindsTheTruePartsOfAPhaseShiftedCapture) {
 // projector stripe is several millimetres of depth at the bin, and the
 // technician is told so, in the document and on stderr, with what to do.
 TEST(ProcessCommand, WarnsWhenStripesAloneAreTooCoarseToFitParts) {
-    const fs::path capture =
-        capture_of("stripes", {"camera.width=320", "camera.height=256", "camera.fx=600", "camera.fy=600",
-                               "projector.width=256", "projector.height=192", "projector.fx=450", "projector.fy=450",
-                               "pile.count=4", "patterns.codec=\"gray\""});
+    const fs::path capture = capture_of("stripes", quarter_size({"pile.count=4", "patterns.codec=\"gray\""}));
     const CommandRun run = process(capture);
     ASSERT_EQ(run.status, 0) << run.err;
     const nlohmann::json document = nlohmann::json::parse(run.out);
@@ -165,9 +170,7 @@ std::string file_bytes(const fs::path& file) {
 // --out: the decoded products of the same decode, byte for byte what
 // `binlight decode` writes.
 TEST(ProcessCommand, WritesTheDecodedProductsOfItsOwnDecode) {
-    const fs::path capture = capture_of(
-        "out", {"camera.width=320", "camera.height=256", "camera.fx=600", "camera.fy=600", "projector.width=256",
-                "projector.height=192", "projector.fx=450", "projector.fy=450", "pile.count=3"});
+    const fs::path capture = capture_of("out", quarter_size({"pile.count=3"}));
     const fs::path by_process = capture / "by-process";
     const fs::path by_decode = capture / "by-decode";
     const CommandRun run = process(capture, {}, by_process);
@@ -192,9 +195,7 @@ TEST(ProcessCommand, BadInputsAreClearErrors) {
     EXPECT_NE(run.err.find("binlight-process-nothing-here"), std::string::npos) << run.err;
     EXPECT_EQ(run.out, "");
 
-    const fs::path capture = capture_of(
-        "bad", {"camera.width=320", "camera.height=256", "camera.fx=600", "camera.fy=600", "projector.width=256",
-                "projector.height=192", "projector.fx=450", "projector.fy=450", "pile.count=2"});
+    const fs::path capture = capture_of("bad", quarter_size({"pile.count=2"}));
     run = process(capture, "no_such_part");
     EXPECT_EQ(run.status, 2);
     EXPECT_NE(run.err.find("--part no_such_part: no such part model"), std::string::npos) << run.err;
